@@ -1,0 +1,470 @@
+"""The handover scene in MuJoCo: the ``fsmcore.interfaces`` implemented on ``mujoco``.
+
+Stepping follows MuJoCo's split step so that every reading made at a control
+tick is current: between two calls of ``MujocoWorld.step`` the data has been
+through ``mj_step1`` (positions, velocities, contacts, sensors), and the
+commands set at the tick take effect in the ``mj_step2`` that opens the next
+call.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import TypeVar
+
+import mujoco
+import numpy as np
+from typing_extensions import override
+
+from backends.grasping import GraspLatch
+from backends.mujoco import mjcf
+from fsmcore.geometry import Pose, Twist, Vector, cross, mat_to_quat, norm, quat_conj, quat_mul, quat_to_mat
+from fsmcore.interfaces import FreeFlyer, Gripper, Hand, HandCommand, Holder, World
+from fsmcore.scene import SceneSpec
+
+_T = TypeVar("_T")
+
+_EQUALITY_ROWS = {
+    int(mujoco.mjtEq.mjEQ_CONNECT): 3,
+    int(mujoco.mjtEq.mjEQ_WELD): 6,
+    int(mujoco.mjtEq.mjEQ_JOINT): 1,
+}
+"""Constraint rows each kind of active equality adds, at the start of MuJoCo's rows."""
+
+_UNSTABLE_SPEED = 50.0
+"""Any joint faster than this (m/s or rad/s) means the simulation has blown up."""
+
+
+def _site_pose(data: mujoco.MjData, site: int) -> Pose:
+    quat = np.empty(4)
+    mujoco.mju_mat2Quat(quat, data.site_xmat[site])
+    return Pose(data.site_xpos[site].copy(), quat)
+
+
+def _site_twist(model: mujoco.MjModel, data: mujoco.MjData, site: int) -> Twist:
+    velocity = np.empty(6)
+    mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_SITE, site, velocity, 0)
+    return Twist(velocity[3:], velocity[:3])
+
+
+class _Readings(dict[str, object]):
+    """Readings of the current physics state, computed at most once between two steps."""
+
+    def get_or(self, key: str, compute: Callable[[], _T]) -> _T:
+        if key not in self:
+            self[key] = compute()
+        return self[key]  # type: ignore[return-value]
+
+
+def _name_id(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str) -> int:
+    index = int(mujoco.mj_name2id(model, kind, name))
+    if index < 0:
+        raise KeyError(f"the generated MuJoCo model has no {kind.name} named {name!r}")
+    return index
+
+
+class MujocoFreeFlyer(FreeFlyer):
+    """The robot's body, arm and flashlight, read from and commanded through ``MjData``."""
+
+    def __init__(self, world: MujocoWorld) -> None:
+        model = world.model
+        self._model = model
+        self._data = world.data
+        self._readings = world.readings
+        self._body = _name_id(model, mujoco.mjtObj.mjOBJ_BODY, mjcf.ROBOT)
+        self._site = _name_id(model, mujoco.mjtObj.mjOBJ_SITE, mjcf.EE_SITE)
+        self._flashlight = _name_id(model, mujoco.mjtObj.mjOBJ_SITE, "flashlight")
+        free = int(model.body_jntadr[self._body])
+        self._qpos = int(model.jnt_qposadr[free])
+        dof = int(model.jnt_dofadr[free])
+        arm = [_name_id(model, mujoco.mjtObj.mjOBJ_JOINT, name) for name in mjcf.ARM_JOINTS]
+        self._arm_qpos = np.array([model.jnt_qposadr[j] for j in arm])
+        self._dofs = np.concatenate((np.arange(dof, dof + 6), [model.jnt_dofadr[j] for j in arm]))
+        self._jacp = np.zeros((3, model.nv))
+        self._jacr = np.zeros((3, model.nv))
+        self._mass = np.zeros((model.nv, model.nv))
+        self._signal = 0.0
+        self._gripper = _name_id(model, mujoco.mjtObj.mjOBJ_BODY, mjcf.GRIPPER)
+        self._disturbance: tuple[Vector, Vector] | None = None
+
+    def _body_rotation(self) -> Vector:
+        return self._data.xmat[self._body].reshape(3, 3)
+
+    def _to_paper_velocity(self) -> Vector:
+        """``T`` with ``qvel[dofs] = T v``: MuJoCo's free joint turns in the body frame."""
+        transform = np.eye(len(self._dofs))
+        transform[3:6, 3:6] = self._body_rotation().T
+        return transform
+
+    @override
+    def base_pose(self) -> Pose:
+        data = self._data
+        return self._readings.get_or(
+            "base_pose", lambda: Pose(data.xpos[self._body].copy(), data.xquat[self._body].copy())
+        )
+
+    def _base_twist(self) -> Twist:
+        qvel = self._data.qvel
+        start = int(self._dofs[0])
+        return Twist(qvel[start : start + 3].copy(), self._body_rotation() @ qvel[start + 3 : start + 6])
+
+    @override
+    def base_twist(self) -> Twist:
+        return self._readings.get_or("base_twist", self._base_twist)
+
+    @override
+    def ee_pose(self) -> Pose:
+        return self._readings.get_or("ee_pose", lambda: _site_pose(self._data, self._site))
+
+    @override
+    def ee_twist(self) -> Twist:
+        return self._readings.get_or("ee_twist", lambda: _site_twist(self._model, self._data, self._site))
+
+    @override
+    def arm_joint_positions(self) -> Vector:
+        return self._data.qpos[self._arm_qpos].copy()
+
+    @override
+    def jacobian(self) -> Vector:
+        mujoco.mj_jacSite(self._model, self._data, self._jacp, self._jacr, self._site)
+        jac = np.vstack((self._jacp[:, self._dofs], self._jacr[:, self._dofs]))
+        return jac @ self._to_paper_velocity()
+
+    @override
+    def mass_matrix(self) -> Vector:
+        mujoco.mj_fullM(self._model, self._data, self._mass)
+        transform = self._to_paper_velocity()
+        return transform.T @ self._mass[np.ix_(self._dofs, self._dofs)] @ transform
+
+    @override
+    def bias_forces(self) -> Vector:
+        return self._to_paper_velocity().T @ self._data.qfrc_bias[self._dofs]
+
+    @override
+    def generalized_velocity(self) -> Vector:
+        return np.linalg.solve(self._to_paper_velocity(), self._data.qvel[self._dofs])
+
+    @override
+    def apply_base_wrench(self, force: Vector, torque: Vector) -> None:
+        applied = self._data.xfrc_applied[self._body]
+        applied[:3] = force
+        applied[3:] = torque
+
+    @override
+    def apply_ee_disturbance(self, force: Vector, torque: Vector) -> None:
+        wrench = (np.array(force, dtype=float), np.array(torque, dtype=float))
+        self._disturbance = wrench if np.any(wrench[0]) or np.any(wrench[1]) else None
+        self._data.xfrc_applied[self._gripper] = 0.0
+        self.refresh_disturbance()
+
+    def refresh_disturbance(self) -> None:
+        """Re-express the end-effector disturbance at the gripper's centre of mass, which has moved since."""
+        if self._disturbance is None:
+            return
+        force, torque = self._disturbance
+        arm = self._data.site_xpos[self._site] - self._data.xipos[self._gripper]
+        applied = self._data.xfrc_applied[self._gripper]
+        applied[:3] = force
+        applied[3:] = torque + cross(arm, force)
+
+    @override
+    def set_signal(self, level: float) -> None:
+        self._signal = float(min(max(level, 0.0), 1.0))
+        self._model.site_rgba[self._flashlight] = (0.2 + 0.8 * self._signal, 0.2 + 0.8 * self._signal, 0.1, 1.0)
+
+    @override
+    def signal_level(self) -> float:
+        return self._signal
+
+
+class MujocoGripper(Gripper):
+    """The two fingers' integrated-velocity drives and the palm's range sensor."""
+
+    def __init__(self, world: MujocoWorld) -> None:
+        model = world.model
+        spec = world.spec.robot.gripper
+        self._data = world.data
+        self._travel = spec.finger_travel
+        self._speed = spec.finger_speed
+        self._reach = spec.finger_length + 0.005
+        joints = [_name_id(model, mujoco.mjtObj.mjOBJ_JOINT, name) for name in mjcf.FINGERS]
+        self._qpos = [int(model.jnt_qposadr[j]) for j in joints]
+        self._dofs = [int(model.jnt_dofadr[j]) for j in joints]
+        self._actuators = np.array([_name_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, name) for name in mjcf.FINGERS])
+        sensor = _name_id(model, mujoco.mjtObj.mjOBJ_SENSOR, mjcf.RANGE_SENSOR)
+        self._range = int(model.sensor_adr[sensor])
+        self._closed = True
+
+    @override
+    def open(self) -> None:
+        self._closed = False
+        self._data.ctrl[self._actuators] = self._speed
+
+    @override
+    def close(self) -> None:
+        self._closed = True
+        self._data.ctrl[self._actuators] = -self._speed
+
+    @override
+    def commanded_closed(self) -> bool:
+        return self._closed
+
+    @override
+    def aperture(self) -> float:
+        qpos = self._data.qpos
+        opening = 0.5 * (qpos[self._qpos[0]] + qpos[self._qpos[1]]) / self._travel
+        return min(max(float(opening), 0.0), 1.0)
+
+    @override
+    def finger_speed(self) -> float:
+        qvel = self._data.qvel
+        return max(abs(float(qvel[self._dofs[0]])), abs(float(qvel[self._dofs[1]])))
+
+    @override
+    def object_detected(self) -> bool:
+        distance = float(self._data.sensordata[self._range])
+        return 0.0 <= distance <= self._reach
+
+
+class MujocoHand(Hand):
+    """The person's hand: world-anchored slides and hinges, each a force-limited servo."""
+
+    def __init__(self, world: MujocoWorld) -> None:
+        model = world.model
+        self._model = model
+        self._data = world.data
+        self._readings = world.readings
+        spec = world.spec.hand
+        self._travel = spec.pad_travel
+        rest = world.spec.layout.hand
+        self._rest_position = rest.position
+        self._rest_inverse = quat_conj(rest.quaternion)
+        self._site = _name_id(model, mujoco.mjtObj.mjOBJ_SITE, mjcf.HAND_SITE)
+        arm = [_name_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, name) for name in (*mjcf.HAND_SLIDES, *mjcf.HAND_HINGES)]
+        pads = [_name_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, name) for name in mjcf.HAND_PADS]
+        if arm + pads != list(range(arm[0], arm[0] + len(arm) + len(pads))):
+            raise RuntimeError("the hand's actuators must be consecutive in the generated model")
+        self._arm = slice(arm[0], arm[0] + len(arm))
+        self._force = slice(arm[0], arm[0] + 3)
+        self._pads = slice(pads[0], pads[0] + len(pads))
+        pad_joints = [_name_id(model, mujoco.mjtObj.mjOBJ_JOINT, name) for name in mjcf.HAND_PADS]
+        self._pad_qpos = [int(model.jnt_qposadr[j]) for j in pad_joints]
+        self._closure_command = 0.0
+
+    def joint_targets(self, pose: Pose) -> list[float]:
+        """Slide and hinge set-points that place the hand at ``pose``.
+
+        The hinges turn by yaw, pitch and roll (``Rz Ry Rx``) from the rest orientation.
+        """
+        w, x, y, z = quat_mul(pose.quaternion, self._rest_inverse).tolist()
+        roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+        pitch = math.asin(min(max(2.0 * (w * y - z * x), -1.0), 1.0))
+        yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+        return [*(pose.position - self._rest_position).tolist(), yaw, pitch, roll]
+
+    @override
+    def command(self, command: HandCommand) -> None:
+        data = self._data
+        self._closure_command = min(max(float(command.closure), 0.0), 1.0)
+        opening = (1.0 - self._closure_command) * self._travel
+        data.ctrl[self._arm.start : self._pads.stop] = [*self.joint_targets(command.pose), opening, opening]
+
+    def commanded_closure(self) -> float:
+        """The finger closure last commanded."""
+        return self._closure_command
+
+    @override
+    def pose(self) -> Pose:
+        return self._readings.get_or("hand_pose", lambda: _site_pose(self._data, self._site))
+
+    @override
+    def twist(self) -> Twist:
+        return self._readings.get_or("hand_twist", lambda: _site_twist(self._model, self._data, self._site))
+
+    @override
+    def closure(self) -> float:
+        qpos = self._data.qpos
+        opening = 0.5 * (qpos[self._pad_qpos[0]] + qpos[self._pad_qpos[1]]) / self._travel
+        return min(max(1.0 - float(opening), 0.0), 1.0)
+
+    @override
+    def force(self) -> Vector:
+        return self._data.actuator_force[self._force].copy()
+
+
+class MujocoWorld(World):
+    """A handover scene built in MuJoCo from a ``SceneSpec``; headless."""
+
+    robot: MujocoFreeFlyer
+    gripper: MujocoGripper
+    hand: MujocoHand
+
+    def __init__(self, spec: SceneSpec) -> None:
+        self.spec = spec
+        self.model = mujoco.MjModel.from_xml_string(mjcf.scene_xml(spec))
+        self.data = mujoco.MjData(self.model)
+        self.readings = _Readings()
+        model = self.model
+        self._object_body = _name_id(model, mujoco.mjtObj.mjOBJ_BODY, mjcf.OBJECT)
+        self._object_geom = _name_id(model, mujoco.mjtObj.mjOBJ_GEOM, mjcf.OBJECT)
+        free = int(model.body_jntadr[self._object_body])
+        self._object_dof = int(model.jnt_dofadr[free])
+        pad_names = (*mjcf.FINGERS, *mjcf.HAND_PADS)
+        self._pad_of_geom = [-1] * model.ngeom
+        for index, name in enumerate(pad_names):
+            self._pad_of_geom[_name_id(model, mujoco.mjtObj.mjOBJ_GEOM, name)] = index
+        self._touching = [False] * len(pad_names)
+        self._welds = {
+            holder: _name_id(model, mujoco.mjtObj.mjOBJ_EQUALITY, name) for holder, name in mjcf.GRASP_WELDS.items()
+        }
+        self._grasper_body = {
+            "robot": _name_id(model, mujoco.mjtObj.mjOBJ_BODY, mjcf.GRIPPER),
+            "human": _name_id(model, mujoco.mjtObj.mjOBJ_BODY, mjcf.HAND_PALM),
+        }
+        self._loads = {holder: 0.0 for holder in self._welds}
+        self._latches = {
+            "robot": GraspLatch(spec.robot.gripper.grasp_capacity),
+            "human": GraspLatch(spec.hand.grasp_capacity),
+        }
+        self.robot = MujocoFreeFlyer(self)
+        self.gripper = MujocoGripper(self)
+        self.hand = MujocoHand(self)
+        self._start_hand(spec)
+        mujoco.mj_forward(model, self.data)
+        mujoco.mj_step1(model, self.data)
+        self._unstable: str | None = None
+        self._update_contacts()
+
+    def _start_hand(self, spec: SceneSpec) -> None:
+        """Hold the hand at its rest pose; a giver's hand starts closed around the object."""
+        self.hand.command(HandCommand(0.0, spec.layout.hand, 0.0))
+        if spec.layout.hand_holds_object:
+            pads = [_name_id(self.model, mujoco.mjtObj.mjOBJ_JOINT, name) for name in mjcf.HAND_PADS]
+            hand = spec.hand
+            touching = spec.object.half_size[1] - 0.5 * hand.closed_gap - 2e-4
+            for joint in pads:
+                self.data.qpos[self.model.jnt_qposadr[joint]] = touching
+            self.hand.command(HandCommand(0.0, spec.layout.hand, 1.0))
+
+    @override
+    @property
+    def time(self) -> float:
+        return float(self.data.time)
+
+    @override
+    @property
+    def timestep(self) -> float:
+        return float(self.model.opt.timestep)
+
+    def _update_contacts(self) -> None:
+        touching = [False] * len(self._touching)
+        count = self.data.ncon
+        if count:
+            obj, pad_of_geom = self._object_geom, self._pad_of_geom
+            for first, second in self.data.contact.geom[:count].tolist():
+                if first == obj or second == obj:
+                    pad = pad_of_geom[first + second - obj]
+                    if pad >= 0:
+                        touching[pad] = True
+        self._touching = touching
+
+    def _weld_load(self, weld: int) -> float:
+        """Force the weld carries in the constraint solution of the last full step.
+
+        Only valid between that step's solver and the next ``mj_step1``, which
+        rebuilds the constraint rows.
+        """
+        data = self.data
+        row = 0
+        for index in range(weld):
+            if data.eq_active[index]:
+                row += _EQUALITY_ROWS[int(self.model.eq_type[index])]
+        if data.efc_id[row] != weld or data.efc_type[row] != mujoco.mjtConstraint.mjCNSTR_EQUALITY:
+            raise RuntimeError("MuJoCo's constraint rows are not in the documented order (equalities first)")
+        return norm(data.efc_force[row : row + 3])
+
+    def _engage(self, holder: str) -> None:
+        """Weld the object to the grasper where it is now."""
+        data = self.data
+        grasper = self._grasper_body[holder]
+        rotation = data.xmat[grasper].reshape(3, 3)
+        relative_position = rotation.T @ (data.xpos[self._object_body] - data.xpos[grasper])
+        relative_rotation = rotation.T @ data.xmat[self._object_body].reshape(3, 3)
+        weld = self._welds[holder]
+        self.model.eq_data[weld, 3:6] = relative_position
+        self.model.eq_data[weld, 6:10] = mat_to_quat(relative_rotation)
+        data.eq_active[weld] = 1
+
+    def _update_grasps(self) -> None:
+        squeezing = {"robot": self.gripper.commanded_closed(), "human": self.hand.commanded_closure() > 0.0}
+        touching = {"robot": all(self._touching[:2]), "human": all(self._touching[2:])}
+        for holder, latch in self._latches.items():
+            weld = self._welds[holder]
+            was_engaged = latch.engaged
+            if latch.update(touching[holder], squeezing[holder], self._loads[holder]) and not was_engaged:
+                self._engage(holder)
+            elif was_engaged and not latch.engaged:
+                self.data.eq_active[weld] = 0
+
+    @override
+    def step(self, steps: int) -> None:
+        if steps < 1:
+            raise ValueError(f"steps must be at least 1, got {steps}")
+        model, data = self.model, self.data
+        self._update_grasps()
+        self.robot.refresh_disturbance()
+        mujoco.mj_step2(model, data)
+        if steps > 1:
+            mujoco.mj_step(model, data, nstep=steps - 1)
+        for holder, weld in self._welds.items():
+            self._loads[holder] = self._weld_load(weld) if data.eq_active[weld] else 0.0
+        mujoco.mj_step1(model, data)
+        self.readings.clear()
+        self._update_contacts()
+        self._check_stability()
+
+    def _check_stability(self) -> None:
+        data = self.data
+        if self._unstable is not None:
+            return
+        fastest = float(np.abs(data.qvel).max())
+        if data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
+            self._unstable = f"MuJoCo reported a bad acceleration at t={data.time:.3f} s and reset the state"
+        elif not math.isfinite(fastest):
+            self._unstable = f"non-finite state at t={data.time:.3f} s"
+        elif fastest > _UNSTABLE_SPEED:
+            self._unstable = f"a joint moves faster than {_UNSTABLE_SPEED} m/s or rad/s at t={data.time:.3f} s"
+
+    @override
+    def object_pose(self) -> Pose:
+        data, body = self.data, self._object_body
+        return self.readings.get_or("object_pose", lambda: Pose(data.xpos[body].copy(), data.xquat[body].copy()))
+
+    @override
+    def object_twist(self) -> Twist:
+        qvel = self.data.qvel
+        start = self._object_dof
+        rotation = quat_to_mat(self.data.xquat[self._object_body])
+        return Twist(qvel[start : start + 3].copy(), rotation @ qvel[start + 3 : start + 6])
+
+    @override
+    def holder(self) -> Holder:
+        robot = all(self._touching[:2])
+        human = all(self._touching[2:])
+        if robot and human:
+            return Holder.BOTH
+        if robot:
+            return Holder.ROBOT
+        if human:
+            return Holder.HUMAN
+        return Holder.NONE
+
+    @override
+    @override
+    def instability(self) -> str | None:
+        return self._unstable
+
+    @override
+    def close(self) -> None:
+        """Nothing to release: MuJoCo's model and data are freed with this object."""

@@ -1,0 +1,1 @@
+"""Engine-free controllers: free-flight motion and the transfer-phase impedance law."""

@@ -1,0 +1,177 @@
+"""Free-flight motion outside the transfer: straight-line trajectories and their tracking.
+
+A move goes through one or more poses of the body. Each leg is a straight line
+with a trapezoidal speed profile (a triangle when the leg is short), limited in
+linear and angular speed and acceleration; translation and rotation share one
+timing so that both arrive together. The tracker turns the reference into a
+body wrench with a feed-forward on the reference acceleration and a
+critically damped correction.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from fsmcore.geometry import (
+    Pose,
+    Twist,
+    Vector,
+    cross,
+    norm,
+    normalize_quat,
+    orientation_error,
+    quat_conj,
+    quat_from_axis_angle,
+    quat_mul,
+    quat_to_mat,
+    rotation_vector,
+)
+
+
+@dataclass(frozen=True)
+class MotionLimits:
+    """Speed and acceleration limits of free flight.
+
+    Defaults are Astrobee's nominal flight mode (``astrobee/config/mobility``):
+    0.20 m/s, 0.0175 m/s^2, 0.1745 rad/s, 0.1745 rad/s^2.
+    """
+
+    speed: float = 0.20
+    acceleration: float = 0.0175
+    angular_speed: float = 0.1745
+    angular_acceleration: float = 0.1745
+
+    def __post_init__(self) -> None:
+        for name in ("speed", "acceleration", "angular_speed", "angular_acceleration"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(f"MotionLimits.{name} must be a positive finite number, got {value!r}")
+
+
+def _profile_duration(distance: float, speed: float, acceleration: float) -> float:
+    """Shortest time over ``distance`` from rest to rest under the limits."""
+    if distance <= 0.0:
+        return 0.0
+    ramp = speed / acceleration
+    if acceleration * ramp * ramp >= distance:
+        return 2.0 * math.sqrt(distance / acceleration)
+    return distance / speed + ramp
+
+
+@dataclass(frozen=True)
+class _Profile:
+    """A rest-to-rest trapezoid of the path fraction ``s`` in [0, 1] over ``duration``."""
+
+    duration: float
+    ramp: float
+
+    @staticmethod
+    def fitting(duration: float, ramp_fraction: float) -> _Profile:
+        return _Profile(duration, ramp_fraction * duration)
+
+    def sample(self, t: float) -> tuple[float, float, float]:
+        """Path fraction, its rate and its second derivative at ``t``."""
+        total, ramp = self.duration, self.ramp
+        if total <= 0.0:
+            return 1.0, 0.0, 0.0
+        peak = 1.0 / (total - ramp)
+        accel = peak / ramp
+        if t <= 0.0:
+            return 0.0, 0.0, 0.0
+        if t >= total:
+            return 1.0, 0.0, 0.0
+        if t < ramp:
+            return 0.5 * accel * t * t, accel * t, accel
+        if t <= total - ramp:
+            return 0.5 * accel * ramp * ramp + peak * (t - ramp), peak, 0.0
+        left = total - t
+        return 1.0 - 0.5 * accel * left * left, accel * left, -accel
+
+
+@dataclass(frozen=True)
+class Reference:
+    """Where the body should be at one instant, and how it should be moving."""
+
+    pose: Pose
+    twist: Twist
+    linear_acceleration: Vector
+    angular_acceleration: Vector
+
+
+class StraightLine:
+    """One leg of a move: from a start pose to a goal pose of the body."""
+
+    def __init__(self, start: Pose, goal: Pose, limits: MotionLimits, start_time: float) -> None:
+        self.start = start
+        self.goal = goal
+        self.start_time = start_time
+        self._delta = goal.position - start.position
+        self._rotation = rotation_vector(quat_mul(goal.quaternion, quat_conj(start.quaternion)))
+        distance = norm(self._delta)
+        angle = norm(self._rotation)
+        self._angle = angle
+        self._axis = self._rotation / angle if angle > 1e-12 else np.array([0.0, 0.0, 1.0])
+        linear = _profile_duration(distance, limits.speed, limits.acceleration)
+        angular = _profile_duration(angle, limits.angular_speed, limits.angular_acceleration)
+        if linear >= angular:
+            ramp = min(0.5, (limits.speed / limits.acceleration) / linear) if linear > 0 else 0.5
+        else:
+            ramp = min(0.5, (limits.angular_speed / limits.angular_acceleration) / angular)
+        self._profile = _Profile.fitting(max(linear, angular), ramp)
+
+    @property
+    def end_time(self) -> float:
+        """Simulated time at which the reference reaches the goal."""
+        return self.start_time + self._profile.duration
+
+    def reference(self, now: float) -> Reference:
+        """The reference at simulated time ``now``."""
+        s, s_dot, s_ddot = self._profile.sample(now - self.start_time)
+        turn = quat_from_axis_angle(self._axis, s * self._angle)
+        pose = Pose(self.start.position + s * self._delta, normalize_quat(quat_mul(turn, self.start.quaternion)))
+        return Reference(
+            pose,
+            Twist(s_dot * self._delta, s_dot * self._rotation),
+            s_ddot * self._delta,
+            s_ddot * self._rotation,
+        )
+
+
+@dataclass(frozen=True)
+class TrackingGains:
+    """Natural frequencies (rad/s) of the critically damped tracking of position and attitude."""
+
+    linear_frequency: float = 1.2
+    angular_frequency: float = 1.5
+
+
+class PoseTracker:
+    """Computed-wrench tracking of a body reference: ``w = M (a_ref + Kp e + Kd e_dot)``."""
+
+    def __init__(self, mass: float, body_inertia: Vector, gains: TrackingGains) -> None:
+        self._mass = mass
+        self._body_inertia = body_inertia
+        self._kp = gains.linear_frequency**2
+        self._kd = 2.0 * gains.linear_frequency
+        self._kp_rot = gains.angular_frequency**2
+        self._kd_rot = 2.0 * gains.angular_frequency
+
+    def wrench(self, reference: Reference, pose: Pose, twist: Twist) -> tuple[Vector, Vector]:
+        """Body force and world-frame torque that steer ``pose``/``twist`` onto ``reference``."""
+        linear = (
+            reference.linear_acceleration
+            + self._kp * (reference.pose.position - pose.position)
+            + self._kd * (reference.twist.linear - twist.linear)
+        )
+        angular = (
+            reference.angular_acceleration
+            + self._kp_rot * orientation_error(reference.pose.quaternion, pose.quaternion)
+            + self._kd_rot * (reference.twist.angular - twist.angular)
+        )
+        rotation = quat_to_mat(pose.quaternion)
+        inertia = rotation @ self._body_inertia @ rotation.T
+        torque = inertia @ angular + cross(twist.angular, inertia @ twist.angular)
+        return self._mass * linear, torque

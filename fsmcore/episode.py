@@ -1,0 +1,117 @@
+"""The context that a sequence's actions and guards act on during one episode."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, fields
+
+from fsmcore.controllers.impedance import ImpedanceBehavior
+from fsmcore.geometry import Pose
+from fsmcore.interfaces import World
+from fsmcore.robot import Robot
+from fsmcore.trace import Trace
+
+
+@dataclass(frozen=True)
+class Thresholds:
+    """The decision thresholds of the paper, and the few more a simulation needs.
+
+    The paper leaves alpha and beta open; these defaults are chosen for the
+    default scene and documented in ``docs/parameters.md``.
+    """
+
+    alpha: float = 0.05
+    """Release speed (m/s): with the object gripped, an end-effector faster than this
+    is read as the receiver taking it (the paper's release rule, after Edsinger)."""
+    beta: float = 0.15
+    """Grasp aperture (0 closed .. 1 open): a settled closed gripper reading above this
+    is wrapped around the object; a gripper closed on nothing reads about 0."""
+    open_aperture: float = 0.95
+    """The gripper counts as open above this aperture."""
+    settle_speed: float = 0.002
+    """Fingers slower than this (m/s) have stopped."""
+    settle_time: float = 0.1
+    """A closing gripper is not judged before this long (s) after the command."""
+    placed_dwell: float = 0.25
+    """The palm sensor must see the object this long (s) before it counts as placed."""
+
+    def __post_init__(self) -> None:
+        for spec_field in fields(self):
+            value = getattr(self, spec_field.name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(f"threshold {spec_field.name} must be a positive finite number, got {value!r}")
+        for name in ("beta", "open_aperture"):
+            if getattr(self, name) >= 1.0:
+                raise ValueError(f"threshold {name} is an aperture and must be below 1, got {getattr(self, name)!r}")
+
+
+Target = Callable[["Episode"], Sequence[Pose]]
+"""A named destination of ``move_to``: the end-effector waypoints to fly through."""
+
+
+class Episode:
+    """Everything a primitive may use: the world, the robot, the run's choices and the trace.
+
+    Actions may command the robot, gripper and hand's owners through
+    ``robot`` and ``world.gripper`` and record events; guards must only read.
+    """
+
+    def __init__(
+        self,
+        world: World,
+        robot: Robot,
+        behavior: ImpedanceBehavior,
+        thresholds: Thresholds,
+        targets: Mapping[str, Target],
+        trace: Trace,
+    ) -> None:
+        self.world = world
+        self.robot = robot
+        self.gripper = world.gripper
+        self.behavior = behavior
+        self.thresholds = thresholds
+        self.targets = targets
+        self.trace = trace
+        self.state = ""
+        self.entered_at = 0.0
+        self.counters: dict[str, int] = {}
+        self._since: dict[str, float] = {}
+
+    @property
+    def now(self) -> float:
+        """Simulated time (s)."""
+        return self.world.time
+
+    @property
+    def time_in_state(self) -> float:
+        """Simulated time since the current state was entered (s)."""
+        return self.world.time - self.entered_at
+
+    def entered(self, path: str) -> None:
+        """Mark the start of a state: resets its clock and its ``held_for`` memories."""
+        self.state = path
+        self.entered_at = self.world.time
+        self._since.clear()
+
+    def emit(self, event: str, detail: str = "") -> None:
+        """Record an event at the current time."""
+        self.trace.emit(self.world.time, event, detail)
+
+    def held_for(self, key: str, condition: bool) -> float:
+        """How long (s) ``condition`` has held without a break in this state, under ``key``."""
+        if not condition:
+            self._since.pop(key, None)
+            return 0.0
+        start = self._since.setdefault(key, self.world.time)
+        return self.world.time - start
+
+    def waypoints(self, target: str) -> Sequence[Pose]:
+        """The end-effector waypoints of a named target.
+
+        Raises:
+            KeyError: naming the target and the known ones.
+        """
+        if target not in self.targets:
+            raise KeyError(f"unknown target {target!r}; this task has {sorted(self.targets)}")
+        return self.targets[target](self)

@@ -1,0 +1,220 @@
+"""What a physics backend provides: the robot, its gripper, the hand and the world.
+
+These are the only engine-facing types in the framework. A backend subclasses
+each of them; everything else (controllers, state machines, the runner, the
+tasks) talks to the engine through them and nothing more. All quantities are SI
+and in the world frame unless a docstring says otherwise.
+
+The runner calls the command methods (``apply_base_wrench``, ``open``, ``close``,
+``command``, ``set_signal``) at the control rate; a command holds until the next
+one. ``World.step`` then advances the physics by whole physics steps. Readings
+(poses, twists, apertures, forces) describe the state after the last step and
+must not change the simulation.
+"""
+
+from __future__ import annotations
+
+import enum
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+
+from fsmcore.geometry import Pose, Twist, Vector
+from fsmcore.scene import SceneSpec
+
+
+class Holder(enum.Enum):
+    """Who holds the object, read from the contacts of the physics."""
+
+    ROBOT = "robot"
+    HUMAN = "human"
+    BOTH = "both"
+    NONE = "none"
+
+    @property
+    def robot_holds(self) -> bool:
+        """The gripper holds the object (alone or together with the hand)."""
+        return self in (Holder.ROBOT, Holder.BOTH)
+
+    @property
+    def human_holds(self) -> bool:
+        """The hand holds the object (alone or together with the gripper)."""
+        return self in (Holder.HUMAN, Holder.BOTH)
+
+
+class FreeFlyer(ABC):
+    """The free-flying robot: body, arm (joints fixed at their set-point) and signal light.
+
+    Generalised velocities follow the paper's ordering with physical angular
+    velocity: ``v = [p_b_dot (world), omega_b (world), q_dot]`` of size ``6 + n``.
+    ``fsmcore.kinematics`` maps these to the paper's roll-pitch-yaw coordinates.
+    """
+
+    @abstractmethod
+    def base_pose(self) -> Pose:
+        """Pose of the body's centre of mass."""
+
+    @abstractmethod
+    def base_twist(self) -> Twist:
+        """Velocity of the body's centre of mass."""
+
+    @abstractmethod
+    def ee_pose(self) -> Pose:
+        """Pose of the end-effector: the grasp centre between the fingers."""
+
+    @abstractmethod
+    def ee_twist(self) -> Twist:
+        """Velocity of the end-effector point."""
+
+    @abstractmethod
+    def arm_joint_positions(self) -> Vector:
+        """Arm joint angles (rad), proximal first."""
+
+    @abstractmethod
+    def jacobian(self) -> Vector:
+        """End-effector Jacobian (6 x (6 + n)): ``[v_e; omega_e] = J v``."""
+
+    @abstractmethod
+    def mass_matrix(self) -> Vector:
+        """Inertia matrix ((6 + n) x (6 + n)) in the coordinates of ``v``."""
+
+    @abstractmethod
+    def bias_forces(self) -> Vector:
+        """Coriolis and centrifugal generalised forces ``C v`` ((6 + n) vector); no gravity."""
+
+    @abstractmethod
+    def generalized_velocity(self) -> Vector:
+        """The current ``v`` ((6 + n) vector)."""
+
+    @abstractmethod
+    def apply_base_wrench(self, force: Vector, torque: Vector) -> None:
+        """Command the thrusters: a force (N) and torque (N m) at the body's centre of mass.
+
+        Holds until the next call. Any saturation is applied by the caller.
+        """
+
+    @abstractmethod
+    def apply_ee_disturbance(self, force: Vector, torque: Vector) -> None:
+        """Apply an external wrench at the end-effector point (world frame), as a push on the gripper.
+
+        Holds until the next call; zero removes it. Used by validation
+        experiments and tests; the handover itself never calls it.
+        """
+
+    @abstractmethod
+    def set_signal(self, level: float) -> None:
+        """Set the flashlight brightness, 0 (off) .. 1 (full)."""
+
+    @abstractmethod
+    def signal_level(self) -> float:
+        """The flashlight brightness last set."""
+
+
+class Gripper(ABC):
+    """The robot's two-finger gripper."""
+
+    @abstractmethod
+    def open(self) -> None:
+        """Start opening at the finger speed of the spec; the fingers stop at full stroke."""
+
+    @abstractmethod
+    def close(self) -> None:
+        """Start closing; the fingers stop on whatever they meet, squeezing with the grip force."""
+
+    @abstractmethod
+    def commanded_closed(self) -> bool:
+        """True after ``close`` until the next ``open``."""
+
+    @abstractmethod
+    def aperture(self) -> float:
+        """Opening measured from the finger joints: 0 closed .. 1 fully open."""
+
+    @abstractmethod
+    def finger_speed(self) -> float:
+        """Largest finger joint speed (m/s): near zero once the fingers have stopped."""
+
+    @abstractmethod
+    def object_detected(self) -> bool:
+        """The range sensor in the palm sees something between the fingers."""
+
+
+@dataclass(frozen=True)
+class HandCommand:
+    """What a source of hand motion asks of the hand at one control tick."""
+
+    t: float
+    """Simulated time the command was made for (s)."""
+    pose: Pose
+    """Target pose of the hand's grasp centre (world frame)."""
+    closure: float
+    """Finger closure, 0 open .. 1 closed."""
+
+
+class Hand(ABC):
+    """The person's simulated hand, moved by a force-limited arm."""
+
+    @abstractmethod
+    def command(self, command: HandCommand) -> None:
+        """Set the target pose and finger closure; the hand follows within its force limits."""
+
+    @abstractmethod
+    def pose(self) -> Pose:
+        """Pose of the hand's grasp centre."""
+
+    @abstractmethod
+    def twist(self) -> Twist:
+        """Velocity of the hand's grasp centre."""
+
+    @abstractmethod
+    def closure(self) -> float:
+        """Finger closure measured from the pad joints, 0 open .. 1 closed."""
+
+    @abstractmethod
+    def force(self) -> Vector:
+        """Force (N, world frame) that the person's arm exerts on the hand to follow its target.
+
+        At rest this balances the contact and grasp forces on the hand: it is the
+        force the person feels.
+        """
+
+
+class World(ABC):
+    """A built scene in one engine: robot, gripper, hand, object and the clock."""
+
+    robot: FreeFlyer
+    gripper: Gripper
+    hand: Hand
+    spec: SceneSpec
+
+    @property
+    @abstractmethod
+    def time(self) -> float:
+        """Simulated time since the episode started (s): the only clock of an episode."""
+
+    @property
+    @abstractmethod
+    def timestep(self) -> float:
+        """Physics step (s)."""
+
+    @abstractmethod
+    def step(self, steps: int) -> None:
+        """Advance the physics by ``steps`` physics steps with the current commands."""
+
+    @abstractmethod
+    def object_pose(self) -> Pose:
+        """Pose of the object's centre of mass."""
+
+    @abstractmethod
+    def object_twist(self) -> Twist:
+        """Velocity of the object's centre of mass."""
+
+    @abstractmethod
+    def holder(self) -> Holder:
+        """Who holds the object: a grasper holds it when both its pads touch it."""
+
+    @abstractmethod
+    def instability(self) -> str | None:
+        """Why the simulation can no longer be trusted (non-finite state, ...), or None."""
+
+    @abstractmethod
+    def close(self) -> None:
+        """Release the engine's resources; the world is unusable afterwards."""

@@ -1,0 +1,304 @@
+"""The catalog of named actions and guards that sequences are declared from.
+
+An action runs once, when its state is entered; it may command the robot and
+gripper and record events. A guard is evaluated at every control tick while its
+state is active; it must only read. Both receive the ``Episode`` and the
+parameters written in the declaration.
+
+Each primitive carries what a validator needs to know about it: whether it
+switches impedance control on or off, whether it belongs to the transfer (and
+so needs impedance control on), and whether it flies the robot (and so needs
+impedance control off). Users extend a copy of the catalog with their own
+functions through ``Catalog.action`` and ``Catalog.guard``.
+"""
+
+from __future__ import annotations
+
+import inspect
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from functools import partial
+from typing import Any
+
+from fsmcore.controllers.impedance import operational_inertia
+from fsmcore.declaration import Call
+from fsmcore.episode import Episode
+from fsmcore.trace import Event
+
+ActionFn = Callable[..., None]
+GuardFn = Callable[..., bool]
+
+
+@dataclass(frozen=True)
+class Primitive:
+    """A catalog entry.
+
+    Attributes:
+        name: the name declarations use.
+        function: ``function(episode, **params)``.
+        summary: one line, from the function's docstring.
+        parameters: the keyword parameters it accepts.
+        switches_ic: True if it switches impedance control on, False if off, None otherwise.
+        needs_ic: it is a transfer step and must run with impedance control on.
+        moves_robot: it flies the robot and must run with impedance control off.
+    """
+
+    name: str
+    function: Callable[..., Any]
+    summary: str
+    parameters: tuple[str, ...]
+    switches_ic: bool | None = None
+    needs_ic: bool = False
+    moves_robot: bool = False
+
+
+def _describe(name: str, function: Callable[..., Any], **tags: Any) -> Primitive:
+    signature = inspect.signature(function)
+    parameters = tuple(signature.parameters)[1:]
+    summary = (inspect.getdoc(function) or name).splitlines()[0]
+    return Primitive(name, function, summary, parameters, **tags)
+
+
+class Catalog:
+    """Named actions and guards."""
+
+    def __init__(self) -> None:
+        self.actions: dict[str, Primitive] = {}
+        self.guards: dict[str, Primitive] = {}
+
+    def copy(self) -> Catalog:
+        """An independent copy, to extend without changing this one."""
+        other = Catalog()
+        other.actions = dict(self.actions)
+        other.guards = dict(self.guards)
+        return other
+
+    def action(
+        self,
+        name: str | None = None,
+        *,
+        switches_ic: bool | None = None,
+        needs_ic: bool = False,
+        moves_robot: bool = False,
+    ) -> Callable[[ActionFn], ActionFn]:
+        """Decorator: register ``function(episode, **params)`` as an action."""
+
+        def register(function: ActionFn) -> ActionFn:
+            key = name or function.__name__
+            self.actions[key] = _describe(
+                key, function, switches_ic=switches_ic, needs_ic=needs_ic, moves_robot=moves_robot
+            )
+            return function
+
+        return register
+
+    def guard(self, name: str | None = None, *, needs_ic: bool = False) -> Callable[[GuardFn], GuardFn]:
+        """Decorator: register ``function(episode, **params) -> bool`` as a guard."""
+
+        def register(function: GuardFn) -> GuardFn:
+            key = name or function.__name__
+            self.guards[key] = _describe(key, function, needs_ic=needs_ic)
+            return function
+
+        return register
+
+    def _bind(self, table: Mapping[str, Primitive], kind: str, use: Call) -> Callable[[Episode], Any]:
+        primitive = table.get(use.name)
+        if primitive is None:
+            raise KeyError(f"unknown {kind} {use.name!r}; the catalog has {', '.join(sorted(table))}")
+        unknown = sorted(set(use.params) - set(primitive.parameters))
+        if unknown:
+            accepted = ", ".join(primitive.parameters) or "none"
+            raise KeyError(f"{kind} {use.name!r} takes no parameter {', '.join(unknown)}; it accepts: {accepted}")
+        return partial(primitive.function, **use.params)
+
+    def bind_action(self, use: Call) -> Callable[[Episode], None]:
+        """The action ``use`` names, with its parameters applied.
+
+        Raises:
+            KeyError: for an unknown action or parameter, listing what exists.
+        """
+        return self._bind(self.actions, "action", use)
+
+    def bind_guard(self, use: Call) -> Callable[[Episode], bool]:
+        """The guard ``use`` names, with its parameters applied.
+
+        Raises:
+            KeyError: for an unknown guard or parameter, listing what exists.
+        """
+        return self._bind(self.guards, "guard", use)
+
+
+CATALOG = Catalog()
+"""The framework's built-in primitives."""
+
+
+@CATALOG.action()
+def open_gripper(episode: Episode) -> None:
+    """Open the gripper."""
+    episode.gripper.open()
+    episode.emit(Event.GRIPPER_OPEN)
+
+
+@CATALOG.action()
+def close_gripper(episode: Episode) -> None:
+    """Close the gripper on whatever is between the fingers."""
+    episode.gripper.close()
+    episode.emit(Event.GRIPPER_CLOSE)
+
+
+@CATALOG.action(needs_ic=True)
+def release(episode: Episode) -> None:
+    """Open the gripper to let the receiver take the object."""
+    episode.gripper.open()
+    episode.emit(Event.RELEASE)
+    episode.emit(Event.GRIPPER_OPEN)
+
+
+@CATALOG.action(moves_robot=True)
+def move_to(episode: Episode, target: str) -> None:
+    """Fly the end-effector to a named target of the task."""
+    episode.robot.move_ee_through(episode.waypoints(target), episode.now)
+    episode.emit(Event.MOVE, target)
+
+
+@CATALOG.action()
+def hold(episode: Episode) -> None:
+    """Keep the robot where it is."""
+    episode.robot.hold()
+
+
+@CATALOG.action(switches_ic=True)
+def impedance_on(episode: Episode) -> None:
+    """Switch impedance control on about the current end-effector pose, with the run's behavior."""
+    gains = episode.behavior.gains(operational_inertia(episode.robot.plant))
+    episode.robot.impedance_on(gains)
+    episode.emit(Event.IC_ON, episode.behavior.name)
+
+
+@CATALOG.action(switches_ic=False)
+def impedance_off(episode: Episode) -> None:
+    """Switch impedance control off; the robot holds where it is."""
+    episode.robot.impedance_off()
+    episode.emit(Event.IC_OFF)
+
+
+@CATALOG.action(needs_ic=True)
+def signal(episode: Episode, level: float = 1.0) -> None:
+    """Switch the flashlight on: the robot is ready for the person."""
+    episode.robot.signal(level)
+    episode.emit(Event.SIGNAL)
+
+
+@CATALOG.action()
+def signal_off(episode: Episode) -> None:
+    """Switch the flashlight off."""
+    episode.robot.signal(0.0)
+    episode.emit(Event.SIGNAL_OFF)
+
+
+@CATALOG.guard()
+def always(episode: Episode) -> bool:
+    """Immediately."""
+    return True
+
+
+@CATALOG.guard()
+def elapsed(episode: Episode, seconds: float) -> bool:
+    """After a fixed time in the state."""
+    return episode.time_in_state >= seconds
+
+
+@CATALOG.guard()
+def gripper_open(episode: Episode) -> bool:
+    """The gripper reads open."""
+    return episode.gripper.aperture() >= episode.thresholds.open_aperture
+
+
+def _gripper_settled(episode: Episode) -> bool:
+    thresholds = episode.thresholds
+    gripper = episode.gripper
+    return (
+        gripper.commanded_closed()
+        and episode.time_in_state >= thresholds.settle_time
+        and gripper.finger_speed() < thresholds.settle_speed
+    )
+
+
+@CATALOG.guard()
+def gripper_closed(episode: Episode) -> bool:
+    """The closing fingers have stopped, on the object or on nothing."""
+    return _gripper_settled(episode)
+
+
+@CATALOG.guard()
+def grasp_held(episode: Episode) -> bool:
+    """The closing fingers have stopped with the aperture above beta: the object is gripped."""
+    return _gripper_settled(episode) and episode.gripper.aperture() > episode.thresholds.beta
+
+
+@CATALOG.guard()
+def closed_empty(episode: Episode) -> bool:
+    """The closing fingers have stopped at or below beta: they closed on nothing."""
+    return _gripper_settled(episode) and episode.gripper.aperture() <= episode.thresholds.beta
+
+
+@CATALOG.guard(needs_ic=True)
+def grasp_ok(episode: Episode) -> bool:
+    """The grasp check passes: aperture above beta."""
+    return episode.gripper.aperture() > episode.thresholds.beta
+
+
+@CATALOG.guard(needs_ic=True)
+def grasp_failed(episode: Episode) -> bool:
+    """The grasp check fails: aperture at or below beta."""
+    return episode.gripper.aperture() <= episode.thresholds.beta
+
+
+@CATALOG.guard()
+def arrived(episode: Episode) -> bool:
+    """The robot has reached the end of its move and settled."""
+    return episode.robot.arrived(episode.now)
+
+
+@CATALOG.guard()
+def ic_on(episode: Episode) -> bool:
+    """Impedance control drives the robot."""
+    return episode.robot.impedance_active
+
+
+@CATALOG.guard()
+def ic_off(episode: Episode) -> bool:
+    """Impedance control is off."""
+    return not episode.robot.impedance_active
+
+
+@CATALOG.guard()
+def signalled(episode: Episode) -> bool:
+    """The flashlight is on."""
+    return episode.robot.plant.signal_level() > 0.0
+
+
+@CATALOG.guard(needs_ic=True)
+def receiver_pulling(episode: Episode) -> bool:
+    """The paper's release rule: gripping (aperture above beta) and end-effector speed above alpha."""
+    thresholds = episode.thresholds
+    return episode.gripper.aperture() > thresholds.beta and episode.robot.plant.ee_twist().speed > thresholds.alpha
+
+
+@CATALOG.guard(needs_ic=True)
+def object_placed(episode: Episode) -> bool:
+    """The palm sensor has seen the object between the fingers for the placement dwell."""
+    seen = episode.held_for("object_detected", episode.gripper.object_detected())
+    return seen >= episode.thresholds.placed_dwell
+
+
+@CATALOG.guard()
+def arrived_holding(episode: Episode) -> bool:
+    """The robot has arrived with the gripper closed on something wider than beta."""
+    gripper = episode.gripper
+    return (
+        episode.robot.arrived(episode.now)
+        and gripper.commanded_closed()
+        and gripper.aperture() > episode.thresholds.beta
+    )

@@ -1,0 +1,179 @@
+"""The robot as the handover sees it: moves, holds, impedance control and the signal.
+
+``Robot`` wraps a backend's ``FreeFlyer`` with the engine-free controllers. Its
+command methods only choose what to do; ``tick`` runs once per control tick,
+evaluates the active controller, saturates the thrusters if limits are set and
+applies the wrench, which then holds until the next tick.
+"""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from fsmcore.controllers.impedance import ImpedanceController, ImpedanceGains, ImpedanceState
+from fsmcore.controllers.motion import MotionLimits, PoseTracker, Reference, StraightLine, TrackingGains
+from fsmcore.geometry import Pose, Twist, Vector, as_vector
+from fsmcore.interfaces import FreeFlyer
+
+
+class RobotMode(enum.Enum):
+    """Which controller drives the thrusters."""
+
+    HOLD = "hold"
+    MOVE = "move"
+    IMPEDANCE = "impedance"
+
+
+@dataclass(frozen=True)
+class ThrusterLimits:
+    """Largest force (N) and torque (N m) per body axis that the propulsion delivers.
+
+    Astrobee's fans give about 0.849 / 0.406 / 0.486 N along body x / y / z and
+    about a tenth of that in torque (pyastrobee, citing "A Brief Guide to
+    Astrobee").
+    """
+
+    force: tuple[float, float, float] = (0.849, 0.406, 0.486)
+    torque: tuple[float, float, float] = (0.0849, 0.0406, 0.0486)
+
+    def saturate(self, force: Vector, torque: Vector, rotation: Vector) -> tuple[Vector, Vector]:
+        """Clip a world-frame wrench axis by axis in the body frame."""
+        body_force = np.clip(rotation.T @ force, -np.asarray(self.force), self.force)
+        body_torque = np.clip(rotation.T @ torque, -np.asarray(self.torque), self.torque)
+        return rotation @ body_force, rotation @ body_torque
+
+
+@dataclass(frozen=True)
+class Arrival:
+    """Tolerances for "arrived": position (m), speed (m/s), angle (rad)."""
+
+    position: float = 0.005
+    speed: float = 0.005
+    angle: float = 0.02
+
+
+class Robot:
+    """High-level commands on a backend's free flyer.
+
+    Args:
+        plant: the backend's robot.
+        limits: free-flight speed and acceleration limits.
+        thrusters: saturate the thrusters at these limits; None for the paper's unsaturated case.
+        tracking: tracking gains for moves and holds.
+        arrival: tolerances of ``arrived``.
+    """
+
+    def __init__(
+        self,
+        plant: FreeFlyer,
+        limits: MotionLimits | None = None,
+        thrusters: ThrusterLimits | None = None,
+        tracking: TrackingGains | None = None,
+        arrival: Arrival | None = None,
+    ) -> None:
+        self.plant = plant
+        self.limits = limits or MotionLimits()
+        self.thrusters = thrusters
+        self.arrival = arrival or Arrival()
+        inertia = plant.mass_matrix()[:6, :6]
+        rotation = plant.base_pose().rotation
+        self._tracker = PoseTracker(
+            float(inertia[0, 0]), rotation.T @ inertia[3:6, 3:6] @ rotation, tracking or TrackingGains()
+        )
+        self.mode = RobotMode.HOLD
+        self._legs: list[StraightLine] = []
+        self._hold = plant.base_pose()
+        self._impedance: ImpedanceController | None = None
+        self.last_wrench = np.zeros(6)
+        self.last_impedance: ImpedanceState | None = None
+
+    def _base_pose_for_ee(self, ee_target: Pose) -> Pose:
+        """Body pose that puts the end-effector at ``ee_target``, the arm as it is now."""
+        base_to_ee = self.plant.base_pose().inverse().compose(self.plant.ee_pose())
+        return ee_target.compose(base_to_ee.inverse())
+
+    def move_ee_through(self, waypoints: Sequence[Pose], now: float) -> None:
+        """Fly the end-effector through ``waypoints`` in order, stopping at each."""
+        if not waypoints:
+            raise ValueError("a move needs at least one waypoint")
+        self._impedance = None
+        start = self.plant.base_pose()
+        self._legs = []
+        leg_start = now
+        for waypoint in waypoints:
+            goal = self._base_pose_for_ee(waypoint)
+            leg = StraightLine(start, goal, self.limits, leg_start)
+            self._legs.append(leg)
+            start, leg_start = goal, leg.end_time
+        self._hold = self._legs[-1].goal
+        self.mode = RobotMode.MOVE
+
+    def hold(self) -> None:
+        """Keep the body where it is now."""
+        self._impedance = None
+        self._legs = []
+        self._hold = self.plant.base_pose()
+        self.mode = RobotMode.HOLD
+
+    def impedance_on(self, gains: ImpedanceGains, setpoint: Pose | None = None) -> None:
+        """Switch to impedance control (Eq. 13) about ``setpoint`` (default: where the end-effector is)."""
+        self._legs = []
+        self._impedance = ImpedanceController(gains, setpoint or self.plant.ee_pose())
+        self.mode = RobotMode.IMPEDANCE
+
+    def impedance_off(self) -> None:
+        """Leave impedance control and hold the body where it is."""
+        self.hold()
+
+    @property
+    def impedance_active(self) -> bool:
+        """Impedance control drives the thrusters."""
+        return self.mode is RobotMode.IMPEDANCE
+
+    @property
+    def impedance(self) -> ImpedanceController | None:
+        """The active impedance controller, if any."""
+        return self._impedance
+
+    def signal(self, level: float) -> None:
+        """Set the flashlight, 0 (off) .. 1."""
+        self.plant.set_signal(float(as_vector([level], 1, "signal level")[0]))
+
+    def arrived(self, now: float) -> bool:
+        """The last move's reference has ended and the body has settled on its goal."""
+        if self.mode is not RobotMode.MOVE or now < self._legs[-1].end_time:
+            return False
+        pose, twist = self.plant.base_pose(), self.plant.base_twist()
+        goal = self._legs[-1].goal
+        return (
+            pose.distance_to(goal) <= self.arrival.position
+            and twist.speed <= self.arrival.speed
+            and pose.angle_to(goal) <= self.arrival.angle
+        )
+
+    def _reference(self, now: float) -> Reference:
+        for leg in self._legs:
+            if now < leg.end_time:
+                return leg.reference(now)
+        pose = self._hold
+        return Reference(pose, Twist(), np.zeros(3), np.zeros(3))
+
+    def tick(self, now: float) -> Vector:
+        """Evaluate the active controller, apply its wrench and return it (force, torque)."""
+        plant = self.plant
+        if self._impedance is not None:
+            state = self._impedance.evaluate(plant)
+            self.last_impedance = state
+            force, torque = state.wrench[:3], state.wrench[3:6]
+        else:
+            self.last_impedance = None
+            force, torque = self._tracker.wrench(self._reference(now), plant.base_pose(), plant.base_twist())
+        if self.thrusters is not None:
+            force, torque = self.thrusters.saturate(force, torque, plant.base_pose().rotation)
+        plant.apply_base_wrench(force, torque)
+        self.last_wrench = np.concatenate((force, torque))
+        return self.last_wrench

@@ -1,0 +1,238 @@
+"""One engine-free description of the scene that every backend builds from.
+
+The free flyer, its arm and gripper, the floating object and the person's hand
+are described here once, in SI units; each physics backend generates its own
+model from these numbers, so no value is copied by hand between engines.
+
+Defaults follow NASA's Astrobee (github.com/nasa/astrobee, Apache-2.0): mass and
+inertia from ``astrobee/config/worlds/iss.config``, the perching arm's joint
+ranges from ``description/urdf/macro_perching_arm.urdf.xacro``. Astrobee's arm
+sits in its aft bay; here it is mounted on the face that looks at the person,
+since the paper's robot approaches the person from the front with the arm
+extended.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields, replace
+
+import numpy as np
+
+from fsmcore.geometry import Pose, Vector, quat_from_axis_angle
+
+
+def _check_positive(owner: object) -> None:
+    """Refuse any non-positive or non-finite float field of a spec dataclass."""
+    for spec_field in fields(owner):  # type: ignore[arg-type]
+        value = getattr(owner, spec_field.name)
+        values = value if isinstance(value, tuple) else (value,)
+        for item in values:
+            if isinstance(item, float) and not (np.isfinite(item) and item > 0.0):
+                raise ValueError(
+                    f"{type(owner).__name__}.{spec_field.name} must be a positive finite number, got {value!r}"
+                )
+
+
+@dataclass(frozen=True)
+class GripperSpec:
+    """A two-finger parallel gripper at the end of the arm.
+
+    The fingers slide symmetrically along the gripper's local y axis. Their
+    opening is reported from the finger joints, normalised to 0 (closed) .. 1
+    (fully open), as Astrobee's gripper reports 0..100 %.
+    """
+
+    palm_half_size: tuple[float, float, float] = (0.01, 0.045, 0.015)
+    palm_mass: float = 0.06
+    finger_length: float = 0.05
+    finger_thickness: float = 0.008
+    finger_height: float = 0.024
+    finger_mass: float = 0.02
+    finger_travel: float = 0.035
+    """Stroke of each finger from closed to open (m)."""
+    closed_gap: float = 0.004
+    """Gap left between the fingers when fully closed (m), so they never touch each other."""
+    grip_force: float = 5.0
+    """Force limit of each finger's drive (N): the squeeze on a held object."""
+    finger_speed: float = 0.035
+    """Speed of each finger while opening or closing (m/s)."""
+    servo_gain: float = 400.0
+    """Position gain of the finger drives (N/m)."""
+    friction: float = 1.0
+
+    def __post_init__(self) -> None:
+        _check_positive(self)
+
+    @property
+    def max_opening(self) -> float:
+        """Distance between the finger pads when fully open (m)."""
+        return self.closed_gap + 2.0 * self.finger_travel
+
+    @property
+    def grasp_capacity(self) -> float:
+        """Largest load the two pads hold by friction before the object slips (N)."""
+        return 2.0 * self.friction * self.grip_force
+
+
+@dataclass(frozen=True)
+class FreeFlyerSpec:
+    """An Astrobee-like free flyer: a cube body, a two-joint arm and a gripper."""
+
+    base_size: float = 0.32
+    """Edge of the cubic body (m)."""
+    base_mass: float = 9.284
+    """Body alone (kg): with the arm the robot weighs 9.584 kg, as in iss.config."""
+    base_inertia: tuple[float, float, float] = (0.1534, 0.1427, 0.1623)
+    proximal_length: float = 0.10
+    proximal_mass: float = 0.12
+    distal_length: float = 0.04
+    distal_mass: float = 0.08
+    link_radius: float = 0.012
+    tilt_range: tuple[float, float] = (-2.0944, 1.5708)
+    """Proximal ("tilt", about the body's y axis) joint range (rad)."""
+    pan_range: tuple[float, float] = (-1.5708, 1.5708)
+    """Distal ("pan", about the arm's z axis) joint range (rad)."""
+    arm_joint_speed: float = 0.12
+    """Astrobee's arm joint speed limit (rad/s)."""
+    gripper: GripperSpec = field(default_factory=GripperSpec)
+
+    def __post_init__(self) -> None:
+        if not (self.tilt_range[0] < 0.0 < self.tilt_range[1] and self.pan_range[0] < 0.0 < self.pan_range[1]):
+            raise ValueError("arm joint ranges must contain 0 (the extended pose)")
+        for name in ("base_size", "base_mass", "proximal_length", "proximal_mass", "distal_length"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0.0):
+                raise ValueError(f"FreeFlyerSpec.{name} must be a positive finite number, got {value!r}")
+        if not all(np.isfinite(v) and v > 0.0 for v in self.base_inertia):
+            raise ValueError(f"FreeFlyerSpec.base_inertia must be positive, got {self.base_inertia}")
+
+    @property
+    def total_mass(self) -> float:
+        """Body, arm and gripper together (kg)."""
+        g = self.gripper
+        return self.base_mass + self.proximal_mass + self.distal_mass + g.palm_mass + 2.0 * g.finger_mass
+
+    @property
+    def arm_mount(self) -> Vector:
+        """Proximal joint position in the body frame: the centre of the front face."""
+        return np.array([0.5 * self.base_size, 0.0, 0.0])
+
+    @property
+    def ee_offset(self) -> Vector:
+        """End-effector (grasp centre) position in the body frame, arm extended."""
+        g = self.gripper
+        reach = self.proximal_length + self.distal_length + 2.0 * g.palm_half_size[0]
+        return np.array([0.5 * self.base_size + reach + GRASP_SITE_DEPTH, 0.0, 0.0])
+
+
+GRASP_SITE_DEPTH = 0.03
+"""Distance from a grasper's palm face to its grasp centre along the fingers (m).
+
+Both the robot's gripper and the person's hand place their pads from 5 mm to
+55 mm in front of the palm; the grasp centre sits in the middle of the pads'
+reach, less 5 mm, so an object held at the centre clears the palm.
+"""
+
+
+@dataclass(frozen=True)
+class ObjectSpec:
+    """The floating object handed over: a rigid bar, long axis along its local x."""
+
+    half_size: tuple[float, float, float] = (0.10, 0.0175, 0.0175)
+    mass: float = 0.25
+    friction: float = 1.0
+
+    def __post_init__(self) -> None:
+        _check_positive(self)
+
+    @property
+    def grasp_offset(self) -> float:
+        """Distance from the object's centre to each end's grasp point (m).
+
+        A grasper holding an end at this point has its palm 5 mm clear of the face.
+        """
+        return self.half_size[0] - GRASP_SITE_DEPTH + 0.005
+
+
+@dataclass(frozen=True)
+class HandSpec:
+    """The person's hand: a palm and two opposed pads (thumb and fingers).
+
+    The person's arm is modelled as a force-limited servo on the hand's pose:
+    it follows the commanded pose but never pushes or pulls harder than
+    ``max_force``, as a person's arm would not.
+    """
+
+    palm_half_size: tuple[float, float, float] = (0.008, 0.045, 0.045)
+    palm_mass: float = 0.35
+    pad_length: float = 0.05
+    pad_thickness: float = 0.012
+    pad_height: float = 0.04
+    pad_mass: float = 0.03
+    pad_travel: float = 0.04
+    closed_gap: float = 0.004
+    grip_force: float = 15.0
+    """Squeeze of each pad on a held object (N)."""
+    pad_gain: float = 600.0
+    max_force: float = 30.0
+    """Largest force the person's arm exerts on the hand (N), well under ISO/TS 15066's 140 N."""
+    max_torque: float = 2.0
+    """Largest torque the person's wrist exerts (N m)."""
+    position_gain: float = 600.0
+    position_damping: float = 60.0
+    rotation_gain: float = 8.0
+    rotation_damping: float = 0.8
+    friction: float = 1.2
+
+    def __post_init__(self) -> None:
+        _check_positive(self)
+
+    @property
+    def max_opening(self) -> float:
+        """Distance between the pads when the hand is fully open (m)."""
+        return self.closed_gap + 2.0 * self.pad_travel
+
+    @property
+    def grasp_capacity(self) -> float:
+        """Largest load the two pads hold by friction before the object slips (N)."""
+        return 2.0 * self.friction * self.grip_force
+
+
+def facing(yaw: float) -> Vector:
+    """Orientation whose local x axis points along ``yaw`` (rad) in the horizontal plane."""
+    return quat_from_axis_angle(np.array([0.0, 0.0, 1.0]), yaw)
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Where everything starts, in the world frame.
+
+    ``hand`` is the pose of the hand's grasp centre; the hand's local x axis
+    points from its palm through its pads.
+    """
+
+    robot_base: Pose = field(default_factory=Pose)
+    object: Pose = field(default_factory=lambda: Pose.of((0.75, -0.25, 0.0)))
+    hand: Pose = field(default_factory=lambda: Pose.of((1.45, 0.0, -0.06), facing(np.pi)))
+    hand_holds_object: bool = False
+    """Start with the object between the hand's open pads (the person is the giver)."""
+
+
+@dataclass(frozen=True)
+class SceneSpec:
+    """Everything a backend needs to build a handover scene."""
+
+    robot: FreeFlyerSpec = field(default_factory=FreeFlyerSpec)
+    object: ObjectSpec = field(default_factory=ObjectSpec)
+    hand: HandSpec = field(default_factory=HandSpec)
+    layout: Layout = field(default_factory=Layout)
+    timestep: float = 0.001
+    """Physics step (s)."""
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.timestep) and 0.0 < self.timestep <= 0.01):
+            raise ValueError(f"SceneSpec.timestep must be in (0, 0.01] s, got {self.timestep!r}")
+
+    def with_layout(self, layout: Layout) -> SceneSpec:
+        """A copy of this scene with another starting layout."""
+        return replace(self, layout=layout)

@@ -1,0 +1,1 @@
+"""The paper's handovers: sequences, behaviors, participants, tasks and the ``handover`` command."""

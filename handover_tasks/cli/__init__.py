@@ -1,0 +1,51 @@
+"""The ``handover`` command: run handovers, list what exists, draw state diagrams.
+
+Exit codes: 0 the command did what was asked (for ``run``: the handover
+succeeded); 1 a handover ran but did not succeed; 2 bad input, with one line on
+standard error naming what is wrong and what would be right.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from typing import NoReturn
+
+from handover_tasks.cli import diagram, listing, run
+from handover_tasks.cli.common import EXIT_BAD_INPUT, InputError
+
+COMMANDS = (run, listing, diagram)
+"""Each module adds one sub-command through ``add_parser(subparsers)``."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """Reports bad arguments in one line and exits with ``EXIT_BAD_INPUT``."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The parser of every sub-command."""
+    parser = _Parser(prog="handover", description=__doc__.splitlines()[0])
+    subparsers = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for command in COMMANDS:
+        command.add_parser(subparsers)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``handover`` console script."""
+    parser = build_parser()
+    arguments = parser.parse_args(argv)
+    try:
+        code: int = arguments.handler(arguments)
+    except InputError as error:
+        print(f"handover {arguments.command}: error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())

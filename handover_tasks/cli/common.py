@@ -1,0 +1,64 @@
+"""What the sub-commands share: exit codes, the bad-input error and argument types."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from collections.abc import Iterable
+
+EXIT_SUCCESS = 0
+EXIT_NOT_SUCCESS = 1
+EXIT_BAD_INPUT = 2
+
+
+class InputError(Exception):
+    """Input the user can correct: the message says what is wrong and what would be right."""
+
+
+def _number(text: str, kind: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be {kind}, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be {kind}, got {text!r}")
+    return value
+
+
+def positive_float(text: str) -> float:
+    """A finite number above zero."""
+    value = _number(text, "a positive finite number")
+    if value <= 0.0:
+        raise argparse.ArgumentTypeError(f"must be a positive finite number, got {text!r}")
+    return value
+
+
+def fraction(text: str) -> float:
+    """A finite number strictly between 0 and 1."""
+    value = _number(text, "a number between 0 and 1")
+    if not 0.0 < value < 1.0:
+        raise argparse.ArgumentTypeError(f"must be a number between 0 and 1 (exclusive), got {text!r}")
+    return value
+
+
+def nonnegative_int(text: str) -> int:
+    """A whole number, zero or more."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a whole number >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be a whole number >= 0, got {text!r}")
+    return value
+
+
+def one_of(kind: str, value: str, valid: Iterable[str]) -> str:
+    """``value`` if it is one of ``valid``.
+
+    Raises:
+        InputError: naming the value and listing the valid ones.
+    """
+    names = sorted(valid)
+    if value not in names:
+        raise InputError(f"unknown {kind} {value!r}; valid {kind}s: {', '.join(names)}")
+    return value

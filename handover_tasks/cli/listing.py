@@ -1,0 +1,42 @@
+"""``handover list``: the tasks, backends, behaviors and participants, one line each."""
+
+from __future__ import annotations
+
+import argparse
+
+from fsmcore.registry import registered_backends
+from handover_tasks.behaviors import DESCRIPTIONS
+from handover_tasks.cli.common import EXIT_SUCCESS
+from handover_tasks.participants import PARTICIPANTS
+from handover_tasks.tasks import TASKS
+
+
+def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Register ``handover list``."""
+    parser = subparsers.add_parser(
+        "list", help="list tasks, backends, behaviors and participants", description=__doc__.splitlines()[0]
+    )
+    parser.set_defaults(handler=handle)
+
+
+def sections() -> dict[str, dict[str, str]]:
+    """Each kind of thing, by name, with its one-line description."""
+    return {
+        "tasks": {
+            name: f"{task.description} (default participant: {task.default_participant})"
+            for name, task in TASKS.items()
+        },
+        "backends": {name: entry.description for name, entry in registered_backends().items()},
+        "behaviors": dict(DESCRIPTIONS),
+        "participants": {name: cls.description for name, cls in PARTICIPANTS.items()},
+    }
+
+
+def handle(arguments: argparse.Namespace) -> int:
+    """Print every section."""
+    for title, entries in sections().items():
+        print(f"{title}:")
+        width = max(len(name) for name in entries)
+        for name, description in entries.items():
+            print(f"  {name:<{width}}  {description}")
+    return EXIT_SUCCESS

@@ -1,0 +1,197 @@
+"""The paper's handover sequences, declared with ``fsmcore``'s public API.
+
+Robot-to-human and human-to-robot follow the state tables of Section II-A/B
+(see ``docs/sequences.md``); the collaborative task of the user study chains
+them: the person hands the object to the robot, which hands it back.
+
+What the paper leaves open, and is chosen here: a robot waiting for the person
+gives up after ``wait_timeout`` seconds and retracts (still holding the object
+in robot-to-human); a failed grasp check is retried ``grasp_retries`` times,
+then the robot retracts; the flashlight goes off when the gripper re-opens
+after a failed grasp, so that signalling again is visible to the person.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from fsmcore.declaration import Exit, Phase, Retry, Sequence, State, Timeout, call
+from fsmcore.trace import Event
+
+
+@dataclass(frozen=True)
+class SequenceOptions:
+    """Choices the paper leaves open.
+
+    Attributes:
+        wait_timeout: seconds the robot waits for the person before retracting.
+        grasp_retries: failed grasp checks retried before the robot gives up.
+        retreat: how far (m) the robot backs away from the handover location.
+    """
+
+    wait_timeout: float = 20.0
+    grasp_retries: int = 3
+    retreat: float = 0.4
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.wait_timeout) and self.wait_timeout > 0.0):
+            raise ValueError(f"wait_timeout must be a positive number of seconds, got {self.wait_timeout!r}")
+        if not (isinstance(self.grasp_retries, int) and self.grasp_retries >= 0):
+            raise ValueError(f"grasp_retries must be a whole number >= 0, got {self.grasp_retries!r}")
+        if not (math.isfinite(self.retreat) and self.retreat > 0.0):
+            raise ValueError(f"retreat must be a positive distance in metres, got {self.retreat!r}")
+
+
+def _state(name: str, action: str | None, guard: str, then: str, description: str, **params: object) -> State:
+    """A state with at most one action (with ``params``) and one exit, to ``then``."""
+    actions = (call(action, **params),) if action else ()
+    return State(name, actions, (Exit(call(guard), then),), description=description)
+
+
+def _activate_and_signal(then: str) -> tuple[State, State]:
+    return (
+        _state("activate_ic", "impedance_on", "ic_on", "signal", "switch impedance control on"),
+        _state("signal", "signal", "signalled", then, "signal the person (flashlight)"),
+    )
+
+
+def _retraction(then: tuple[Exit, ...]) -> Phase:
+    return Phase(
+        "retraction",
+        (
+            State(
+                "deactivate_ic",
+                (call("impedance_off"), call("signal_off")),
+                (Exit(call("ic_off"), "move_away"),),
+                description="switch impedance control off",
+            ),
+            State("move_away", (call("move_to", target="retreat"),), then, description="move away"),
+        ),
+        "retraction",
+    )
+
+
+def robot_to_human_phases(options: SequenceOptions, *, fetch: bool = True, then: str = "done") -> tuple[Phase, ...]:
+    """The robot gives: approach (fetch the object unless already holding it), transfer, retraction."""
+    fetching = (
+        _state("open_gripper", "open_gripper", "gripper_open", "move_to_object", "open the gripper"),
+        _state("move_to_object", "move_to", "arrived", "grasp_object", "move to the object", target="object"),
+        State(
+            "grasp_object",
+            (call("close_gripper"),),
+            (
+                Exit(call("grasp_held"), "move_to_handover"),
+                Exit(call("closed_empty"), "aborted", emit=(Event.GRASP_MISSED,)),
+            ),
+            description="grasp the object",
+        ),
+    )
+    to_handover = _state(
+        "move_to_handover", "move_to", "arrived", "transfer", "move to the handover location", target="handover"
+    )
+    approach = Phase("approach", (*(fetching if fetch else ()), to_handover), "approach")
+    transfer = Phase(
+        "transfer",
+        (
+            *_activate_and_signal("wait_for_receiver"),
+            State(
+                "wait_for_receiver",
+                (),
+                (Exit(call("receiver_pulling"), "release"),),
+                Timeout(options.wait_timeout, "retraction"),
+                "wait for the receiver: end-effector speed above alpha while gripping",
+            ),
+            _state("release", "release", "gripper_open", "retraction", "open the gripper (release)"),
+        ),
+        "transfer",
+    )
+    return approach, transfer, _retraction((Exit(call("arrived"), then),))
+
+
+def human_to_robot_phases(options: SequenceOptions, *, then: tuple[Exit, ...] | None = None) -> tuple[Phase, ...]:
+    """The robot receives: approach with the gripper open, transfer with grasp check and retry, retraction."""
+    approach = Phase(
+        "approach",
+        (
+            _state(
+                "open_gripper",
+                "open_gripper",
+                "gripper_open",
+                "move_to_handover",
+                "open the gripper (intent to receive)",
+            ),
+            _state(
+                "move_to_handover", "move_to", "arrived", "transfer", "move to the handover location", target="handover"
+            ),
+        ),
+        "approach",
+    )
+    transfer = Phase(
+        "transfer",
+        (
+            *_activate_and_signal("wait_for_object"),
+            State(
+                "wait_for_object",
+                (),
+                (Exit(call("object_placed"), "close_gripper"),),
+                Timeout(options.wait_timeout, "retraction"),
+                "detect the object placed in the end-effector",
+            ),
+            _state("close_gripper", "close_gripper", "gripper_closed", "check_grasp", "close the gripper"),
+            State(
+                "check_grasp",
+                (),
+                (
+                    Exit(call("grasp_ok"), "retraction", emit=(Event.GRASP_OK,)),
+                    Exit(
+                        call("grasp_failed"),
+                        "reopen_gripper",
+                        emit=(Event.GRASP_FAILED,),
+                        retry=Retry("grasp", options.grasp_retries, "retraction"),
+                    ),
+                ),
+                description="check the grasp: aperture above beta",
+            ),
+            State(
+                "reopen_gripper",
+                (call("open_gripper"), call("signal_off")),
+                (Exit(call("gripper_open"), "signal"),),
+                description="re-open the gripper after a failed grasp",
+            ),
+        ),
+        "transfer",
+    )
+    return approach, transfer, _retraction(then or (Exit(call("arrived"), "done"),))
+
+
+def robot_to_human(options: SequenceOptions | None = None) -> Sequence:
+    """Robot-to-human handover (the paper's Fig. 1, green)."""
+    return Sequence(
+        "robot-to-human",
+        robot_to_human_phases(options or SequenceOptions()),
+        description="the robot fetches the object and hands it to the person",
+    )
+
+
+def human_to_robot(options: SequenceOptions | None = None) -> Sequence:
+    """Human-to-robot handover (the paper's Fig. 1, blue), with failed-grasp detection and retry."""
+    return Sequence(
+        "human-to-robot",
+        human_to_robot_phases(options or SequenceOptions()),
+        description="the person hands the object to the robot, which checks its grasp",
+    )
+
+
+def collaborative(options: SequenceOptions | None = None) -> Sequence:
+    """The user study's collaborative task: the person gives the object, the robot hands it back."""
+    chosen = options or SequenceOptions()
+    received = (Exit(call("arrived_holding"), "give"), Exit(call("arrived"), "done"))
+    return Sequence(
+        "collaborative",
+        (
+            Phase("receive", human_to_robot_phases(chosen, then=received), "human-to-robot"),
+            Phase("give", robot_to_human_phases(chosen, fetch=False), "robot-to-human"),
+        ),
+        description="the person hands the object to the robot, and the robot hands it back",
+    )

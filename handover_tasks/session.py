@@ -1,0 +1,134 @@
+"""One handover from names to result: the path ``handover run`` takes.
+
+Parse nothing here: the CLI validates its arguments and calls ``run_handover``;
+tests and benchmarks call it directly.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from fsmcore.controllers.impedance import ImpedanceBehavior
+from fsmcore.episode import Episode, Thresholds
+from fsmcore.hand_source import HandSource
+from fsmcore.machine import CompiledSequence
+from fsmcore.registry import make_world
+from fsmcore.robot import Robot
+from fsmcore.runner import EpisodeResult, EpisodeRunner, RunConfig
+from fsmcore.scene import SceneSpec
+from fsmcore.trace import Trace
+from handover_tasks.behaviors import BEHAVIORS
+from handover_tasks.participants import PARTICIPANTS
+from handover_tasks.sequences import SequenceOptions
+from handover_tasks.tasks import HANDOVER_POSE, TASKS, targets
+
+
+@dataclass(frozen=True)
+class HandoverRun:
+    """The choices of one run; every name is one of the registered ones.
+
+    Attributes:
+        task: a key of ``TASKS``.
+        backend: a registered backend name.
+        behavior: a key of ``BEHAVIORS``.
+        participant: a key of ``PARTICIPANTS``; None for the task's default.
+        seed: draws the participant.
+        thresholds: alpha, beta and the rest.
+        options: the sequence's open choices.
+        config: control rate and time budget.
+        scene: the robot, object and hand (the task sets the layout).
+        stiffness: overrides the behavior's ``k_D``: (linear N/m, angular N m/rad).
+        damping_ratio: overrides the behavior's damping ratio.
+    """
+
+    task: str = "robot-to-human"
+    backend: str = "mujoco"
+    behavior: str = "rigid"
+    participant: str | None = None
+    seed: int = 0
+    thresholds: Thresholds = field(default_factory=Thresholds)
+    options: SequenceOptions = field(default_factory=SequenceOptions)
+    config: RunConfig = field(default_factory=RunConfig)
+    scene: SceneSpec = field(default_factory=SceneSpec)
+    stiffness: tuple[float, float] | None = None
+    damping_ratio: float | None = None
+
+    def impedance(self) -> ImpedanceBehavior:
+        """The behavior with this run's overrides applied."""
+        chosen = BEHAVIORS[self.behavior]
+        if self.stiffness is None and self.damping_ratio is None:
+            return chosen
+        stiffness = (
+            chosen.stiffness if self.stiffness is None else np.diag([self.stiffness[0]] * 3 + [self.stiffness[1]] * 3)
+        )
+        return ImpedanceBehavior(chosen.name, stiffness, None, self.damping_ratio or chosen.damping_ratio)
+
+    @property
+    def participant_name(self) -> str:
+        """The participant used: the chosen one or the task's default."""
+        return self.participant or TASKS[self.task].default_participant
+
+    def labels(self) -> dict[str, object]:
+        """The run's identity, as ``summary.json`` starts."""
+        return {
+            "task": self.task,
+            "backend": self.backend,
+            "behavior": self.behavior,
+            "participant": self.participant_name,
+            "seed": self.seed,
+            "stiffness_diagonal": np.diag(self.impedance().stiffness).tolist(),
+            "alpha": self.thresholds.alpha,
+            "beta": self.thresholds.beta,
+            "control_rate_hz": self.config.control_rate,
+        }
+
+
+def run_handover(run: HandoverRun, hand_source: HandSource | None = None) -> EpisodeResult:
+    """Build the scene in the chosen backend, run the task's sequence once and judge it.
+
+    Args:
+        run: the choices.
+        hand_source: drives the hand instead of ``run.participant`` (recordings, trackers).
+    """
+    task = TASKS[run.task]
+    spec = run.scene.with_layout(task.layout(run.scene.object))
+    compiled = CompiledSequence(task.build(run.options))
+    world = make_world(run.backend, spec)
+    try:
+        robot = Robot(world.robot)
+        expected_rows = int(run.config.time_budget * run.config.control_rate) // 4
+        episode = Episode(
+            world,
+            robot,
+            run.impedance(),
+            run.thresholds,
+            targets(HANDOVER_POSE, run.options.retreat),
+            Trace(expected_rows),
+        )
+        runner = EpisodeRunner(
+            world,
+            compiled,
+            episode,
+            hand_source or PARTICIPANTS[run.participant_name](),
+            task.judge(HANDOVER_POSE, run.thresholds),
+            HANDOVER_POSE,
+            run.config,
+            seed=run.seed,
+        )
+        return runner.run()
+    finally:
+        world.close()
+
+
+def write_outputs(run: HandoverRun, result: EpisodeResult, out: Path) -> list[Path]:
+    """Write ``summary.json`` and ``trace.csv`` into ``out`` (created if needed); return the paths."""
+    out.mkdir(parents=True, exist_ok=True)
+    summary = out / "summary.json"
+    summary.write_text(json.dumps(result.summary(**run.labels()), indent=2) + "\n")
+    series = out / "trace.csv"
+    result.trace.write_csv(series)
+    return [summary, series]

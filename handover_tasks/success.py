@@ -1,0 +1,77 @@
+"""Success of a handover, read from the physics at the end of an episode.
+
+Nothing here looks at the state machine: who holds the object comes from the
+contacts (a grasper holds it when both its pads touch it), the aperture from
+the finger joints, and "moved away" from the end-effector's position.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from fsmcore.geometry import Pose
+from fsmcore.interfaces import Holder, World
+from fsmcore.runner import Verdict
+from fsmcore.trace import HOLDER_CODES, Trace
+
+MOVED_AWAY = 0.25
+"""The end-effector must end at least this far (m) from the handover location."""
+
+
+def _moved_away(world: World, handover: Pose) -> tuple[bool, str]:
+    distance = float(np.linalg.norm(world.robot.ee_pose().position - handover.position))
+    return distance >= MOVED_AWAY, f"end-effector {distance:.3f} m from the handover location (need >= {MOVED_AWAY})"
+
+
+def _holder(world: World, wanted: Holder) -> tuple[bool, str]:
+    holder = world.holder()
+    return holder is wanted, f"object held by {holder.value} (need {wanted.value} alone)"
+
+
+def _verdict(checks: list[tuple[bool, str]]) -> Verdict:
+    """All checks must pass; each reason says what was measured and what was needed."""
+    passed = all(ok for ok, _ in checks)
+    return Verdict(passed, tuple(text if ok else f"FAILED {text}" for ok, text in checks))
+
+
+def _given_checks(world: World, handover: Pose) -> list[tuple[bool, str]]:
+    return [_holder(world, Holder.HUMAN), _moved_away(world, handover)]
+
+
+def robot_to_human(handover: Pose) -> Callable[[World, Trace], Verdict]:
+    """The hand holds the object, the gripper does not, the robot has moved away."""
+
+    def judge(world: World, trace: Trace) -> Verdict:
+        return _verdict(_given_checks(world, handover))
+
+    return judge
+
+
+def human_to_robot(handover: Pose, beta: float) -> Callable[[World, Trace], Verdict]:
+    """The object is between the fingers with the aperture above beta, the hand has let go, the robot moved away."""
+
+    def judge(world: World, trace: Trace) -> Verdict:
+        aperture = world.gripper.aperture()
+        return _verdict(
+            [
+                _holder(world, Holder.ROBOT),
+                (aperture > beta, f"gripper aperture {aperture:.3f} (need > beta = {beta:g})"),
+                _moved_away(world, handover),
+            ]
+        )
+
+    return judge
+
+
+def collaborative(handover: Pose) -> Callable[[World, Trace], Verdict]:
+    """The robot held the object alone at some point, and the episode ends as robot-to-human succeeds."""
+
+    def judge(world: World, trace: Trace) -> Verdict:
+        received = bool(np.any(trace.column("holder") == HOLDER_CODES["robot"]))
+        return _verdict(
+            [(received, "the robot held the object alone during the episode"), *_given_checks(world, handover)]
+        )
+
+    return judge

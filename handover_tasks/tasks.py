@@ -1,0 +1,112 @@
+"""The three tasks of the paper's user study: sequence, scene layout, targets and success.
+
+The scene, in the world frame (metres): the robot starts at the origin facing
++x; the person's hand rests at (1.45, 0, -0.06), palm towards the robot; the
+handover location puts the gripper's grasp centre at (0.95, 0, 0), in front of
+the person with the arm extended, approached from the front. In
+robot-to-human the object floats at (0.75, -0.25, 0), where the robot knows it
+is; in human-to-robot the person starts with it in hand.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from fsmcore.declaration import Sequence as SequenceDecl
+from fsmcore.episode import Episode, Target, Thresholds
+from fsmcore.geometry import IDENTITY_QUAT, Pose
+from fsmcore.interfaces import World
+from fsmcore.runner import Verdict
+from fsmcore.scene import Layout, ObjectSpec, facing
+from fsmcore.trace import Trace
+from handover_tasks import sequences, success
+
+HANDOVER_POSE = Pose.of((0.95, 0.0, 0.0))
+HAND_REST = Pose.of((1.45, 0.0, -0.06), facing(np.pi))
+OBJECT_START = Pose.of((0.75, -0.25, 0.0))
+PREGRASP_STANDOFF = 0.08
+"""The gripper stops this far (m) short of the grasp, then moves straight in."""
+
+
+def object_in_hand(hand: Pose, obj: ObjectSpec) -> Pose:
+    """Pose of the object held at its end by a hand at ``hand`` (the object's axes stay the world's)."""
+    return Pose(hand.compose(Pose.of((obj.grasp_offset, 0.0, 0.0))).position, IDENTITY_QUAT.copy())
+
+
+def _object_waypoints(episode: Episode) -> Sequence[Pose]:
+    """Pre-grasp then grasp pose of the object's near end, read from where it is now."""
+    obj = episode.world.object_pose()
+    grasp = obj.compose(Pose.of((-episode.world.spec.object.grasp_offset, 0.0, 0.0)))
+    standoff = grasp.compose(Pose.of((-PREGRASP_STANDOFF, 0.0, 0.0)))
+    return standoff, grasp
+
+
+def targets(handover: Pose, retreat: float) -> Mapping[str, Target]:
+    """The named targets the shipped sequences fly to."""
+    back = handover.compose(Pose.of((-retreat, 0.0, 0.0)))
+    return {
+        "object": _object_waypoints,
+        "handover": lambda _episode: (handover,),
+        "retreat": lambda _episode: (back,),
+    }
+
+
+@dataclass(frozen=True)
+class Task:
+    """One handover task.
+
+    Attributes:
+        name: the CLI name.
+        description: one line.
+        build: makes the sequence from the open choices.
+        robot_gives_first: the robot starts with the object to fetch (else the person holds it).
+        judge: makes the success criterion from the handover pose and the thresholds.
+        default_participant: the participant a plain ``handover run`` uses.
+    """
+
+    name: str
+    description: str
+    build: Callable[[sequences.SequenceOptions], SequenceDecl]
+    robot_gives_first: bool
+    judge: Callable[[Pose, Thresholds], Callable[[World, Trace], Verdict]]
+    default_participant: str
+
+    def layout(self, obj: ObjectSpec) -> Layout:
+        """Where robot, object and hand start."""
+        if self.robot_gives_first:
+            return Layout(Pose(), OBJECT_START, HAND_REST, hand_holds_object=False)
+        return Layout(Pose(), object_in_hand(HAND_REST, obj), HAND_REST, hand_holds_object=True)
+
+
+TASKS: dict[str, Task] = {
+    task.name: task
+    for task in (
+        Task(
+            "robot-to-human",
+            "the robot fetches the floating object and hands it to the person",
+            sequences.robot_to_human,
+            True,
+            lambda pose, _thresholds: success.robot_to_human(pose),
+            "receiver",
+        ),
+        Task(
+            "human-to-robot",
+            "the person hands the object to the robot, which checks its grasp and retries",
+            sequences.human_to_robot,
+            False,
+            lambda pose, thresholds: success.human_to_robot(pose, thresholds.beta),
+            "giver",
+        ),
+        Task(
+            "collaborative",
+            "the person hands the object to the robot, and the robot hands it back",
+            sequences.collaborative,
+            False,
+            lambda pose, _thresholds: success.collaborative(pose),
+            "partner",
+        ),
+    )
+}

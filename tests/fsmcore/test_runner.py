@@ -1,0 +1,159 @@
+"""The episode runner on the scripted double: clocks, retries, budgets, aborts and outcomes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fsmcore.declaration import Exit, Phase, Retry, Sequence, State, Terminal, TerminalKind, Timeout, call
+from fsmcore.episode import Episode, Thresholds
+from fsmcore.geometry import Pose
+from fsmcore.hand_source import HandSource, SceneView
+from fsmcore.interfaces import HandCommand, World
+from fsmcore.machine import CompiledSequence
+from fsmcore.robot import Robot
+from fsmcore.runner import EpisodeResult, EpisodeRunner, HandForceLimit, Outcome, RunConfig, Verdict
+from fsmcore.trace import Trace
+from handover_tasks.behaviors import RIGID
+from tests.doubles import FlagWorld, flag_catalog
+
+
+class StillHand(HandSource):
+    """Keeps the hand at rest."""
+
+    def command(self, view: SceneView) -> HandCommand:
+        return HandCommand(view.time, view.rest_pose, 0.0)
+
+
+PASS = Verdict(True, ("ok",))
+
+
+def run(
+    sequence: Sequence,
+    world: FlagWorld | None = None,
+    verdict: Verdict = PASS,
+    budget: float = 10.0,
+    monitors: tuple[HandForceLimit, ...] = (HandForceLimit(),),
+) -> tuple[EpisodeResult, FlagWorld]:
+    world = world or FlagWorld()
+    compiled = CompiledSequence(sequence, flag_catalog())
+    episode = Episode(world, Robot(world.robot), RIGID, Thresholds(), {"here": lambda e: (Pose(),)}, Trace())
+
+    def judge(_world: World, _trace: Trace) -> Verdict:
+        return verdict
+
+    runner = EpisodeRunner(
+        world, compiled, episode, StillHand(), judge, Pose(), RunConfig(time_budget=budget), monitors=monitors
+    )
+    return runner.run(), world
+
+
+def flag_state(name: str, flag: str, target: str, timeout: Timeout | None = None) -> State:
+    return State(name, (), (Exit(call("flag", name=flag), target),), timeout)
+
+
+def one_phase(*states: State) -> Sequence:
+    return Sequence("test", (Phase("p", states),))
+
+
+def test_a_state_timeout_counts_simulated_time() -> None:
+    result, world = run(one_phase(flag_state("wait", "never", "done", Timeout(1.5, "done"))))
+    timeout = result.trace.first("timeout")
+    assert timeout is not None
+    assert timeout.t == pytest.approx(1.5, abs=0.016 + 1e-9)
+    assert world.steps_taken == round(timeout.t / world.timestep)
+    assert result.outcome is Outcome.SUCCESS
+
+
+def test_a_timeout_without_success_is_a_timeout_outcome() -> None:
+    result, _ = run(one_phase(flag_state("wait", "never", "done", Timeout(0.5, "done"))), verdict=Verdict(False))
+    assert result.outcome is Outcome.TIMEOUT
+    assert "p.wait" in result.reason
+
+
+def test_the_episode_budget_ends_an_episode_that_never_finishes() -> None:
+    result, world = run(one_phase(flag_state("wait", "never", "done")), budget=2.0)
+    assert result.outcome is Outcome.TIMEOUT
+    assert world.time == pytest.approx(2.0, abs=0.02)
+    assert result.trace.event_names()[-1] == "timeout"
+
+
+def test_retries_stop_at_the_limit_and_take_the_exhausted_exit() -> None:
+    loop = State(
+        "check",
+        (),
+        (Exit(call("always"), "check_again", emit=("grasp_failed",), retry=Retry("grasp", 2, "gave_up")),),
+    )
+    again = State("check_again", (), (Exit(call("always"), "check"),))
+    gave_up = State("gave_up", (), (Exit(call("always"), "done"),))
+    result, _ = run(one_phase(loop, again, gave_up), verdict=Verdict(False, ("nothing held",)))
+    names = result.trace.event_names()
+    assert names.count("retry") == 2
+    assert names.count("grasp_failed") == 3
+    assert names[-1] == "retry_limit"
+    assert result.retries == 2
+    assert [entry.state for entry in result.trace.timeline][-2:] == ["gave_up", "done"]
+    assert result.outcome is Outcome.FAILED
+
+
+def test_an_aborted_terminal_aborts() -> None:
+    result, _ = run(one_phase(flag_state("go", "never", "done", Timeout(0.1, "aborted"))))
+    assert result.outcome is Outcome.ABORTED
+    assert "aborted" in result.reason
+
+
+def test_an_unstable_world_aborts_with_the_reason() -> None:
+    world = FlagWorld()
+    world.unstable_at = 0.5
+    result, _ = run(one_phase(flag_state("wait", "never", "done")), world=world)
+    assert result.outcome is Outcome.ABORTED
+    assert "unstable" in result.reason
+    assert result.sim_time == pytest.approx(0.5, abs=0.02)
+
+
+def test_a_monitor_violation_aborts_with_the_monitor_name() -> None:
+    world = FlagWorld()
+    world.hand_force = np.array([0.0, 150.0, 0.0])
+    result, _ = run(one_phase(flag_state("wait", "never", "done")), world=world)
+    assert result.outcome is Outcome.ABORTED
+    assert result.reason.startswith("hand_force_limit")
+    assert result.ticks == 1
+
+
+def test_a_finished_sequence_is_judged_by_the_criterion() -> None:
+    world = FlagWorld()
+    world.flags["ready"] = True
+    success, _ = run(one_phase(flag_state("go", "ready", "done")), world=world)
+    assert success.outcome is Outcome.SUCCESS
+    failed, _ = run(one_phase(flag_state("go", "ready", "done")), world=world, verdict=Verdict(False, ("no",)))
+    assert failed.outcome is Outcome.FAILED
+    assert failed.reason == "no"
+
+
+def test_entry_actions_run_once_per_entry() -> None:
+    world = FlagWorld()
+    world.flags["ready"] = True
+    sequence = Sequence(
+        "test",
+        (Phase("p", (State("light", (call("signal"),), (Exit(call("flag", name="ready"), "done"),)),)),),
+        (Terminal("done"), Terminal("aborted", TerminalKind.ABORTED)),
+    )
+    result, world = run(sequence, world=world)
+    assert result.trace.event_names().count("signal") == 1
+    assert world.robot.signal_level() == 1.0
+
+
+@pytest.mark.parametrize("rate", [60.0, 0.3, 2000.0])
+def test_a_control_rate_that_is_not_whole_physics_steps_is_refused(rate: float) -> None:
+    with pytest.raises(ValueError, match="whole number of physics steps"):
+        RunConfig(control_rate=rate).steps_per_tick(0.001)
+
+
+def test_the_default_rate_is_sixteen_steps_of_a_millisecond() -> None:
+    assert RunConfig().steps_per_tick(0.001) == 16
+
+
+@pytest.mark.parametrize(("field", "value"), [("control_rate", 0.0), ("time_budget", float("nan"))])
+def test_bad_run_config_is_refused(field: str, value: float) -> None:
+    with pytest.raises(ValueError, match=field):
+        RunConfig(**{field: value})

@@ -1,0 +1,120 @@
+"""The ``handover`` command: exit codes, one-line errors, outputs and diagrams."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from handover_tasks.cli import main
+from handover_tasks.cli.diagram import write_all
+
+PROJECT = Path(__file__).resolve().parents[2]
+
+
+def test_default_run_succeeds_and_writes_the_summary(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code = main(["run", "--out", str(tmp_path)])
+    printed = capsys.readouterr().out
+    assert code == 0
+    assert "transfer" in printed
+    assert "wait_for_receiver" in printed
+    assert "outcome: success" in printed
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    expected = {
+        "task": "robot-to-human",
+        "backend": "mujoco",
+        "behavior": "rigid",
+        "participant": "receiver",
+        "seed": 0,
+        "outcome": "success",
+        "success": True,
+        "retries": 0,
+        "object_holder_at_end": "human",
+        "object_lost": False,
+    }
+    assert expected.items() <= summary.items()
+    for key in ("sim_time_s", "wall_time_s", "timeline", "events", "max_hand_force_n"):
+        assert key in summary
+    assert {"t", "phase", "state"} <= summary["timeline"][0].keys()
+    events = {entry["event"] for entry in summary["events"]}
+    assert {"ic_on", "ic_off", "gripper_open", "gripper_close", "signal", "release"} <= events
+    header = (tmp_path / "trace.csv").read_text().splitlines()[0]
+    assert header.startswith("t,ic_error_x")
+
+
+def test_a_handover_that_does_not_succeed_exits_one(tmp_path: Path) -> None:
+    code = main(
+        [
+            "run",
+            "--task",
+            "robot-to-human",
+            "--participant",
+            "absent",
+            "--wait-timeout",
+            "2",
+            "--quiet",
+            "--out",
+            str(tmp_path),
+        ]
+    )
+    assert code == 1
+    assert json.loads((tmp_path / "summary.json").read_text())["outcome"] == "timeout"
+
+
+@pytest.mark.parametrize(
+    ("arguments", "message"),
+    [
+        (["--task", "juggling"], "unknown task 'juggling'; valid tasks: collaborative, human-to-robot, robot-to-human"),
+        (["--backend", "havok"], "unknown backend 'havok'; valid backends: mujoco"),
+        (["--behavior", "floppy"], "unknown behavior 'floppy'; valid behaviors: compliant, rigid"),
+        (["--participant", "ghost"], "unknown participant 'ghost'; valid participants: absent, giver"),
+        (["--seed", "-1"], "argument --seed: must be a whole number >= 0, got '-1'"),
+        (["--alpha", "nan"], "argument --alpha: must be a positive finite number, got 'nan'"),
+        (["--beta", "0"], "argument --beta: must be a number between 0 and 1 (exclusive), got '0'"),
+        (["--stiffness", "200,-5"], "argument --stiffness: must be a positive finite number, got '-5'"),
+        (["--stiffness", "inf,20"], "argument --stiffness: must be a positive finite number, got 'inf'"),
+        (["--damping-ratio", "-1"], "argument --damping-ratio: must be a positive finite number"),
+    ],
+)
+def test_bad_input_exits_two_with_one_line(
+    arguments: list[str], message: str, capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    code: int | str | None
+    try:
+        code = main(["run", *arguments, "--out", str(tmp_path)])
+    except SystemExit as exited:
+        code = exited.code
+    assert code == 2
+    error = capsys.readouterr().err
+    assert len(error.strip().splitlines()) == 1
+    assert message in error
+    assert not (tmp_path / "summary.json").exists()
+
+
+def test_list_names_every_kind_of_thing(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["list"]) == 0
+    printed = capsys.readouterr().out
+    for name in ("robot-to-human", "collaborative", "mujoco", "rigid", "compliant", "withdrawing-giver", "absent"):
+        assert name in printed
+
+
+@pytest.mark.parametrize("form", ["mermaid", "dot"])
+def test_diagram_prints_the_task(form: str, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["diagram", "--task", "human-to-robot", "--format", form]) == 0
+    printed = capsys.readouterr().out
+    assert "check_grasp" in printed
+    assert "reopen_gripper" in printed
+
+
+def test_diagram_refuses_an_unknown_format(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["diagram", "--task", "human-to-robot", "--format", "png"]) == 2
+    assert "unknown format 'png'; valid formats: mermaid, dot" in capsys.readouterr().err
+
+
+def test_shipped_diagrams_are_up_to_date(tmp_path: Path) -> None:
+    fresh = write_all(tmp_path)
+    for path in fresh:
+        shipped = PROJECT / "diagrams" / path.name
+        assert shipped.exists(), f"{shipped} is missing: run 'handover diagram --all diagrams'"
+        assert shipped.read_text() == path.read_text(), f"{shipped} is stale: run 'handover diagram --all diagrams'"
