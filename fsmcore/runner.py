@@ -73,6 +73,14 @@ class Monitor(Protocol):
         ...
 
 
+class TickObserver(Protocol):
+    """Sees the episode at every control tick, after the trace row is recorded (viewers, video, loggers)."""
+
+    def on_tick(self, episode: Episode) -> None:
+        """Called once per tick; may read anything and render, but must not change the world."""
+        ...
+
+
 @dataclass(frozen=True)
 class HandForceLimit:
     """Abort when the person's hand is loaded beyond what ISO/TS 15066 permits."""
@@ -186,6 +194,7 @@ class EpisodeRunner:
         handover_pose: where the handover happens, shown to the hand source.
         config: rates and budget.
         monitors: invariants checked at every tick.
+        observers: called at every tick after the monitors.
         seed: seeds the hand source's random generator.
     """
 
@@ -199,6 +208,7 @@ class EpisodeRunner:
         handover_pose: Pose,
         config: RunConfig | None = None,
         monitors: Sequence[Monitor] = (HandForceLimit(),),
+        observers: Sequence[TickObserver] = (),
         seed: int = 0,
     ) -> None:
         self.world = world
@@ -208,6 +218,7 @@ class EpisodeRunner:
         self.success = success
         self.config = config or RunConfig()
         self.monitors = tuple(monitors)
+        self.observers = tuple(observers)
         self.view = SceneView(world, handover_pose)
         self.rng = np.random.default_rng(seed)
         self._model = _Model()
@@ -300,6 +311,8 @@ class EpisodeRunner:
             if violation is not None:
                 self._abort(f"{monitor.name}: {violation}")
                 return
+        for observer in self.observers:
+            observer.on_tick(self.episode)
 
     def run(self) -> EpisodeResult:
         """Run the episode to its end and judge it."""

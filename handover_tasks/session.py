@@ -7,6 +7,7 @@ tests and benchmarks call it directly.
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -18,7 +19,7 @@ from fsmcore.hand_source import HandSource
 from fsmcore.machine import CompiledSequence
 from fsmcore.registry import make_world
 from fsmcore.robot import Robot
-from fsmcore.runner import EpisodeResult, EpisodeRunner, RunConfig
+from fsmcore.runner import EpisodeResult, EpisodeRunner, RunConfig, TickObserver
 from fsmcore.scene import SceneSpec
 from fsmcore.trace import Trace
 from handover_tasks.behaviors import BEHAVIORS
@@ -87,12 +88,15 @@ class HandoverRun:
         }
 
 
-def run_handover(run: HandoverRun, hand_source: HandSource | None = None) -> EpisodeResult:
+def run_handover(
+    run: HandoverRun, hand_source: HandSource | None = None, observers: Sequence[TickObserver] = ()
+) -> EpisodeResult:
     """Build the scene in the chosen backend, run the task's sequence once and judge it.
 
     Args:
         run: the choices.
         hand_source: drives the hand instead of ``run.participant`` (recordings, trackers).
+        observers: see every control tick (viewers, video).
     """
     task = TASKS[run.task]
     spec = run.scene.with_layout(task.layout(run.scene.object))
@@ -117,6 +121,7 @@ def run_handover(run: HandoverRun, hand_source: HandSource | None = None) -> Epi
             task.judge(HANDOVER_POSE, run.thresholds),
             HANDOVER_POSE,
             run.config,
+            observers=observers,
             seed=run.seed,
         )
         return runner.run()
