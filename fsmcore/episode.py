@@ -32,7 +32,7 @@ class Thresholds:
     settle_speed: float = 0.002
     """Fingers slower than this (m/s) have stopped."""
     settle_time: float = 0.1
-    """A closing gripper is not judged before this long (s) after the command."""
+    """A closing gripper counts as closed once its fingers have been still this long (s)."""
     placed_dwell: float = 0.25
     """The palm sensor must see the object this long (s) before it counts as placed."""
 

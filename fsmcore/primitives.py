@@ -216,13 +216,10 @@ def gripper_open(episode: Episode) -> bool:
 
 
 def _gripper_settled(episode: Episode) -> bool:
-    thresholds = episode.thresholds
+    """Closing, and the fingers have been still for the settle time (a brush against an edge is no stop)."""
     gripper = episode.gripper
-    return (
-        gripper.commanded_closed()
-        and episode.time_in_state >= thresholds.settle_time
-        and gripper.finger_speed() < thresholds.settle_speed
-    )
+    still = gripper.commanded_closed() and gripper.finger_speed() < episode.thresholds.settle_speed
+    return episode.held_for("fingers_still", still) >= episode.thresholds.settle_time
 
 
 @CATALOG.guard()

@@ -85,6 +85,13 @@ _BUILTIN = (
         "mujoco>=4,<5",
         "mujoco",
     ),
+    BackendEntry(
+        "pybullet",
+        "backends.pybullet.world:PybulletWorld",
+        "PyBullet (Bullet 3, Featherstone multibodies), DIRECT mode, 1 ms step",
+        "space-handover[pybullet]",
+        "pybullet",
+    ),
 )
 
 

@@ -18,6 +18,7 @@ import numpy as np
 from typing_extensions import override
 
 from backends.grasping import GraspLatch
+from backends import model as names
 from backends.mujoco import mjcf
 from fsmcore.geometry import Pose, Twist, Vector, cross, mat_to_quat, norm, quat_conj, quat_mul, quat_to_mat
 from fsmcore.interfaces import FreeFlyer, Gripper, Hand, HandCommand, Holder, World
@@ -72,20 +73,20 @@ class MujocoFreeFlyer(FreeFlyer):
         self._model = model
         self._data = world.data
         self._readings = world.readings
-        self._body = _name_id(model, mujoco.mjtObj.mjOBJ_BODY, mjcf.ROBOT)
-        self._site = _name_id(model, mujoco.mjtObj.mjOBJ_SITE, mjcf.EE_SITE)
-        self._flashlight = _name_id(model, mujoco.mjtObj.mjOBJ_SITE, "flashlight")
+        self._body = _name_id(model, mujoco.mjtObj.mjOBJ_BODY, names.ROBOT)
+        self._site = _name_id(model, mujoco.mjtObj.mjOBJ_SITE, names.EE_SITE)
+        self._flashlight = _name_id(model, mujoco.mjtObj.mjOBJ_SITE, names.FLASHLIGHT)
         free = int(model.body_jntadr[self._body])
         self._qpos = int(model.jnt_qposadr[free])
         dof = int(model.jnt_dofadr[free])
-        arm = [_name_id(model, mujoco.mjtObj.mjOBJ_JOINT, name) for name in mjcf.ARM_JOINTS]
+        arm = [_name_id(model, mujoco.mjtObj.mjOBJ_JOINT, name) for name in names.ARM_JOINTS]
         self._arm_qpos = np.array([model.jnt_qposadr[j] for j in arm])
         self._dofs = np.concatenate((np.arange(dof, dof + 6), [model.jnt_dofadr[j] for j in arm]))
         self._jacp = np.zeros((3, model.nv))
         self._jacr = np.zeros((3, model.nv))
         self._mass = np.zeros((model.nv, model.nv))
         self._signal = 0.0
-        self._gripper = _name_id(model, mujoco.mjtObj.mjOBJ_BODY, mjcf.GRIPPER)
+        self._gripper = _name_id(model, mujoco.mjtObj.mjOBJ_BODY, names.GRIPPER)
         self._disturbance: tuple[Vector, Vector] | None = None
 
     def _body_rotation(self) -> Vector:
@@ -187,11 +188,11 @@ class MujocoGripper(Gripper):
         self._data = world.data
         self._travel = spec.finger_travel
         self._speed = spec.finger_speed
-        self._reach = spec.finger_length + 0.005
-        joints = [_name_id(model, mujoco.mjtObj.mjOBJ_JOINT, name) for name in mjcf.FINGERS]
+        self._reach = world.neutral.range_reach
+        joints = [_name_id(model, mujoco.mjtObj.mjOBJ_JOINT, name) for name in names.FINGERS]
         self._qpos = [int(model.jnt_qposadr[j]) for j in joints]
         self._dofs = [int(model.jnt_dofadr[j]) for j in joints]
-        self._actuators = np.array([_name_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, name) for name in mjcf.FINGERS])
+        self._actuators = np.array([_name_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, name) for name in names.FINGERS])
         sensor = _name_id(model, mujoco.mjtObj.mjOBJ_SENSOR, mjcf.RANGE_SENSOR)
         self._range = int(model.sensor_adr[sensor])
         self._closed = True
@@ -240,15 +241,15 @@ class MujocoHand(Hand):
         rest = world.spec.layout.hand
         self._rest_position = rest.position
         self._rest_inverse = quat_conj(rest.quaternion)
-        self._site = _name_id(model, mujoco.mjtObj.mjOBJ_SITE, mjcf.HAND_SITE)
-        arm = [_name_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, name) for name in (*mjcf.HAND_SLIDES, *mjcf.HAND_HINGES)]
-        pads = [_name_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, name) for name in mjcf.HAND_PADS]
+        self._site = _name_id(model, mujoco.mjtObj.mjOBJ_SITE, names.HAND_SITE)
+        arm = [_name_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, name) for name in (*names.HAND_SLIDES, *names.HAND_HINGES)]
+        pads = [_name_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, name) for name in names.HAND_PADS]
         if arm + pads != list(range(arm[0], arm[0] + len(arm) + len(pads))):
             raise RuntimeError("the hand's actuators must be consecutive in the generated model")
         self._arm = slice(arm[0], arm[0] + len(arm))
         self._force = slice(arm[0], arm[0] + 3)
         self._pads = slice(pads[0], pads[0] + len(pads))
-        pad_joints = [_name_id(model, mujoco.mjtObj.mjOBJ_JOINT, name) for name in mjcf.HAND_PADS]
+        pad_joints = [_name_id(model, mujoco.mjtObj.mjOBJ_JOINT, name) for name in names.HAND_PADS]
         self._pad_qpos = [int(model.jnt_qposadr[j]) for j in pad_joints]
         self._closure_command = 0.0
 
@@ -302,15 +303,16 @@ class MujocoWorld(World):
 
     def __init__(self, spec: SceneSpec) -> None:
         self.spec = spec
+        self.neutral = names.build_model(spec)
         self.model = mujoco.MjModel.from_xml_string(mjcf.scene_xml(spec))
         self.data = mujoco.MjData(self.model)
         self.readings = _Readings()
         model = self.model
-        self._object_body = _name_id(model, mujoco.mjtObj.mjOBJ_BODY, mjcf.OBJECT)
-        self._object_geom = _name_id(model, mujoco.mjtObj.mjOBJ_GEOM, mjcf.OBJECT)
+        self._object_body = _name_id(model, mujoco.mjtObj.mjOBJ_BODY, names.OBJECT)
+        self._object_geom = _name_id(model, mujoco.mjtObj.mjOBJ_GEOM, names.OBJECT)
         free = int(model.body_jntadr[self._object_body])
         self._object_dof = int(model.jnt_dofadr[free])
-        pad_names = (*mjcf.FINGERS, *mjcf.HAND_PADS)
+        pad_names = (*names.FINGERS, *names.HAND_PADS)
         self._pad_of_geom = [-1] * model.ngeom
         for index, name in enumerate(pad_names):
             self._pad_of_geom[_name_id(model, mujoco.mjtObj.mjOBJ_GEOM, name)] = index
@@ -319,8 +321,8 @@ class MujocoWorld(World):
             holder: _name_id(model, mujoco.mjtObj.mjOBJ_EQUALITY, name) for holder, name in mjcf.GRASP_WELDS.items()
         }
         self._grasper_body = {
-            "robot": _name_id(model, mujoco.mjtObj.mjOBJ_BODY, mjcf.GRIPPER),
-            "human": _name_id(model, mujoco.mjtObj.mjOBJ_BODY, mjcf.HAND_PALM),
+            "robot": _name_id(model, mujoco.mjtObj.mjOBJ_BODY, names.GRIPPER),
+            "human": _name_id(model, mujoco.mjtObj.mjOBJ_BODY, names.HAND_PALM),
         }
         self._loads = {holder: 0.0 for holder in self._welds}
         self._latches = {
@@ -340,7 +342,7 @@ class MujocoWorld(World):
         """Hold the hand at its rest pose; a giver's hand starts closed around the object."""
         self.hand.command(HandCommand(0.0, spec.layout.hand, 0.0))
         if spec.layout.hand_holds_object:
-            pads = [_name_id(self.model, mujoco.mjtObj.mjOBJ_JOINT, name) for name in mjcf.HAND_PADS]
+            pads = [_name_id(self.model, mujoco.mjtObj.mjOBJ_JOINT, name) for name in names.HAND_PADS]
             hand = spec.hand
             touching = spec.object.half_size[1] - 0.5 * hand.closed_gap - 2e-4
             for joint in pads:

@@ -24,7 +24,7 @@ from fsmcore.scene import Layout, SceneSpec
 from handover_tasks.behaviors import COMPLIANT, RIGID
 from handover_tasks.tasks import HAND_REST, object_in_hand
 
-BACKENDS = ["mujoco"]
+BACKENDS = ["mujoco", "pybullet"]
 TICK = 16
 BETA = Thresholds().beta
 

@@ -1,0 +1,71 @@
+"""The model's servos as explicit joint torques, evaluated before every PyBullet step.
+
+Bullet's own joint motors are velocity constraints whose position error is
+corrected at the position level, so a motor-driven joint moves faster than its
+reported velocity and carries momentum it should not; ``PD_CONTROL`` would be
+exact but costs about 0.3 ms to set per joint. The servos of the model are
+simple (``f = clip(kp (target - q) - kv q_dot, +-limit)``), so they are
+evaluated here, the same law as MuJoCo's position actuators, with the damping
+term taken implicitly as MuJoCo's implicit-fast integrator does: with a
+joint's own inertia ``m``, ``f = (kp e - kv q_dot) / (1 + kv dt / m)``. An
+explicit damping term would make the person's wrist (0.8 N m s/rad on less than
+1e-3 kg m^2) ring at the 1 ms step.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import pybullet as pb
+
+from backends.model import FingerDrive, Servo
+from backends.pybullet.bodies import Body
+
+
+class ServoBank:
+    """Force-limited spring-damper servos on some joints of one body.
+
+    Attributes:
+        targets: each joint's set-point, changed by the owner between steps.
+        forces: the force or torque each servo applied in the last step.
+    """
+
+    def __init__(self, body: Body, servos: Sequence[Servo | FingerDrive], inertia: Sequence[float],
+                 timestep: float) -> None:
+        """Servos on ``body``'s joints, ``inertia`` the joints' own inertia (the mass matrix's diagonal)."""
+        self._body = body
+        self._joints = [body.joints[servo.joint] for servo in servos]
+        self._gains = [
+            (servo.kp, servo.kv, servo.limit, 1.0 + servo.kv * timestep / mass)
+            for servo, mass in zip(servos, inertia, strict=True)
+        ]
+        self.targets = [0.0] * len(servos)
+        self.forces = [0.0] * len(servos)
+
+    def apply(self) -> None:
+        """Compute and set the torques of the next physics step."""
+        states = pb.getJointStates(self._body.id, self._joints, physicsClientId=self._body.client)
+        forces = []
+        for (kp, kv, limit, implicit), target, state in zip(self._gains, self.targets, states, strict=True):
+            force = (kp * (target - state[0]) - kv * state[1]) / implicit
+            forces.append(min(max(force, -limit), limit))
+        pb.setJointMotorControlArray(self._body.id, self._joints, pb.TORQUE_CONTROL, forces=forces,
+                                     physicsClientId=self._body.client)
+        self.forces = forces
+
+
+class FingerBank(ServoBank):
+    """Finger servos whose common set-point moves at the finger speed between open and closed."""
+
+    def __init__(self, body: Body, drives: Sequence[FingerDrive], inertia: Sequence[float], timestep: float) -> None:
+        super().__init__(body, drives, inertia, timestep)
+        self._speed = drives[0].speed
+        self._travel = drives[0].travel
+        self.closing = True
+
+    def advance(self, seconds: float) -> None:
+        """Move the set-point by the finger speed over ``seconds`` (one physics step)."""
+        step = self._speed * seconds
+        current = self.targets[0] - step if self.closing else self.targets[0] + step
+        setpoint = min(max(current, 0.0), self._travel)
+        self.targets = [setpoint] * len(self.targets)

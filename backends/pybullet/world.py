@@ -1,0 +1,468 @@
+"""The handover scene in PyBullet: the ``fsmcore.interfaces`` implemented on ``pybullet``.
+
+Each world is its own physics client (DIRECT by default, GUI on request), so a
+fresh world is a fresh simulation: PyBullet's ``restoreState`` does not restore
+contact caches. The bodies come from ``backends.model`` through URDF.
+
+What PyBullet needs that MuJoCo does not:
+
+* external forces are cleared after every ``stepSimulation``, so the thruster
+  wrench (and any end-effector disturbance) is applied again before each step,
+  and so are the servo torques (``backends.pybullet.servos``);
+* the arm joints are held at their set-point by stiff joint motors;
+* the mass matrix and Jacobian come in the body's frame with the body's angular
+  coordinates first, and inverse dynamics returns the body's forces with the
+  linear part first; they are rotated into the world frame and reordered here.
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+from typing import TypeVar
+
+import numpy as np
+import pybullet as pb
+from typing_extensions import override
+
+from backends import model as names
+from backends.grasping import GraspLatch
+from backends.model import Model, build_model
+from backends.pybullet.bodies import Body, load, wxyz, xyzw
+from backends.pybullet.servos import FingerBank, ServoBank
+from fsmcore.geometry import Pose, Twist, Vector, cross, norm, quat_conj, quat_mul, quat_to_mat
+from fsmcore.interfaces import FreeFlyer, Gripper, Hand, HandCommand, Holder, World
+from fsmcore.scene import SceneSpec
+
+_T = TypeVar("_T")
+
+_UNSTABLE_SPEED = 50.0
+"""Any body or joint faster than this (m/s or rad/s) means the simulation has blown up."""
+_TOUCH_DISTANCE = 5e-4
+"""Contact points closer than this (m) count as touching; PyBullet also reports nearby ones."""
+_LOCK_TORQUE = 100.0
+"""Torque limit (N m) of the motors that hold the arm joints at their set-point."""
+_MAX_GRASP_FORCE = 1000.0
+"""Force limit (N) of a grasp constraint; the grasp latch breaks it far below this."""
+
+
+class PybulletFreeFlyer(FreeFlyer):
+    """The robot's body, arm and flashlight in PyBullet."""
+
+    def __init__(self, world: PybulletWorld) -> None:
+        self._world = world
+        self._client = world.client
+        self._body = world.robot_body
+        body = self._body
+        self._gripper = body.links[names.GRIPPER]
+        self._ee_offset = np.array(world.site(names.GRIPPER, names.EE_SITE))
+        self._arm = [body.joints[name] for name in names.ARM_JOINTS]
+        self._v_index = [body.movable.index(joint) + 6 for joint in self._arm]
+        self._signal = 0.0
+        self._disturbance: tuple[Vector, Vector] | None = None
+        self.wrench = (np.zeros(3), np.zeros(3))
+        pb.setJointMotorControlArray(body.id, self._arm, pb.POSITION_CONTROL, targetPositions=[0.0] * len(self._arm),
+                                     forces=[_LOCK_TORQUE] * len(self._arm), physicsClientId=self._client)
+
+    def _rotation(self) -> Vector:
+        return quat_to_mat(self.base_pose().quaternion)
+
+    @override
+    def base_pose(self) -> Pose:
+        def read() -> Pose:
+            position, orientation = pb.getBasePositionAndOrientation(self._body.id, physicsClientId=self._client)
+            return Pose(np.array(position), wxyz(orientation))
+
+        return self._world.reading("base_pose", read)
+
+    @override
+    def base_twist(self) -> Twist:
+        def read() -> Twist:
+            linear, angular = pb.getBaseVelocity(self._body.id, physicsClientId=self._client)
+            return Twist(np.array(linear), np.array(angular))
+
+        return self._world.reading("base_twist", read)
+
+    def _gripper_state(self) -> tuple[Vector, Vector, Vector, Vector, Vector]:
+        return self._world.reading("gripper_state", lambda: self._body.link_state(self._gripper))
+
+    @override
+    def ee_pose(self) -> Pose:
+        _, _, _, position, orientation = self._gripper_state()
+        return Pose(position + quat_to_mat(orientation) @ self._ee_offset, orientation)
+
+    @override
+    def ee_twist(self) -> Twist:
+        com, linear, angular, _, _ = self._gripper_state()
+        return Twist(linear + cross(angular, self.ee_pose().position - com), angular)
+
+    @override
+    def arm_joint_positions(self) -> Vector:
+        return np.array([position for position, _ in self._body.joint_states(self._arm)])
+
+    def _joints(self) -> tuple[list[float], list[float]]:
+        states = self._body.joint_states(self._body.movable)
+        return [position for position, _ in states], [velocity for _, velocity in states]
+
+    def _body_map(self) -> Vector:
+        """``W`` with ``[omega_b^b; v_b^b] = W [v; omega]``: PyBullet's body coordinates from the world's."""
+        rotation_t = self._rotation().T
+        transform = np.zeros((6, 6))
+        transform[:3, 3:] = rotation_t
+        transform[3:, :3] = rotation_t
+        return transform
+
+    def _selection(self) -> Vector:
+        """``P`` with PyBullet's generalised velocity ``= P v`` (``v``: body and arm; the fingers' columns are 0)."""
+        selection = np.zeros((6 + len(self._body.movable), 6 + len(self._arm)))
+        selection[:6, :6] = self._body_map()
+        for column, index in enumerate(self._v_index):
+            selection[index, 6 + column] = 1.0
+        return selection
+
+    @override
+    def jacobian(self) -> Vector:
+        positions, _ = self._joints()
+        zeros = [0.0] * len(positions)
+        linear, angular = pb.calculateJacobian(self._body.id, self._gripper, self._ee_offset.tolist(), positions,
+                                               zeros, zeros, physicsClientId=self._client)
+        rotation = self._rotation()
+        return np.vstack((rotation @ np.array(linear), rotation @ np.array(angular))) @ self._selection()
+
+    @override
+    def mass_matrix(self) -> Vector:
+        positions, _ = self._joints()
+        mass = np.array(pb.calculateMassMatrix(self._body.id, positions, physicsClientId=self._client))
+        selection = self._selection()
+        return selection.T @ mass @ selection
+
+    @override
+    def bias_forces(self) -> Vector:
+        positions, velocities = self._joints()
+        pose, twist = self.base_pose(), self.base_twist()
+        q = [*pose.position.tolist(), *xyzw(pose.quaternion), *positions]
+        qdot = [*(self._body_map() @ twist.as_vector()).tolist(), *velocities]
+        forces = np.array(pb.calculateInverseDynamics(self._body.id, q, qdot, [0.0] * len(qdot),
+                                                      physicsClientId=self._client))
+        rotation = self._rotation()
+        return np.concatenate((rotation @ forces[:3], rotation @ forces[3:6], forces[self._v_index]))
+
+    @override
+    def generalized_velocity(self) -> Vector:
+        _, velocities = self._joints()
+        twist = self.base_twist()
+        return np.concatenate((twist.linear, twist.angular, [velocities[index - 6] for index in self._v_index]))
+
+    @override
+    def apply_base_wrench(self, force: Vector, torque: Vector) -> None:
+        self.wrench = (np.array(force, dtype=float), np.array(torque, dtype=float))
+
+    @override
+    def apply_ee_disturbance(self, force: Vector, torque: Vector) -> None:
+        wrench = (np.array(force, dtype=float), np.array(torque, dtype=float))
+        self._disturbance = wrench if np.any(wrench[0]) or np.any(wrench[1]) else None
+
+    def apply_forces(self) -> None:
+        """Apply the thruster wrench and any disturbance for the next physics step."""
+        body, client = self._body.id, self._client
+        position, _ = pb.getBasePositionAndOrientation(body, physicsClientId=client)
+        force, torque = self.wrench
+        pb.applyExternalForce(body, -1, force.tolist(), position, pb.WORLD_FRAME, physicsClientId=client)
+        pb.applyExternalTorque(body, -1, torque.tolist(), pb.WORLD_FRAME, physicsClientId=client)
+        if self._disturbance is not None:
+            push, twist = self._disturbance
+            point = self.ee_pose().position
+            pb.applyExternalForce(body, self._gripper, push.tolist(), point.tolist(), pb.WORLD_FRAME,
+                                  physicsClientId=client)
+            pb.applyExternalTorque(body, self._gripper, twist.tolist(), pb.WORLD_FRAME, physicsClientId=client)
+
+    @override
+    def set_signal(self, level: float) -> None:
+        self._signal = float(min(max(level, 0.0), 1.0))
+
+    @override
+    def signal_level(self) -> float:
+        return self._signal
+
+
+class PybulletGripper(Gripper):
+    """Two fingers whose set-point moves at the finger speed; the palm's range sensor is a ray."""
+
+    def __init__(self, world: PybulletWorld) -> None:
+        self._body = world.robot_body
+        self._joints = [self._body.joints[drive.joint] for drive in world.neutral.fingers]
+        self.drives = FingerBank(self._body, world.neutral.fingers, self._body.joint_inertia(self._joints),
+                                 world.spec.timestep)
+        self._travel = world.neutral.fingers[0].travel
+        self._range_offset = np.array(world.site(names.GRIPPER, names.RANGE_SITE))
+        self._reach = world.neutral.range_reach
+        self._gripper = self._body.links[names.GRIPPER]
+
+    @override
+    def open(self) -> None:
+        self.drives.closing = False
+
+    @override
+    def close(self) -> None:
+        self.drives.closing = True
+
+    @override
+    def commanded_closed(self) -> bool:
+        return self.drives.closing
+
+    @override
+    def aperture(self) -> float:
+        (left, _), (right, _) = self._body.joint_states(self._joints)
+        return min(max(0.5 * (left + right) / self._travel, 0.0), 1.0)
+
+    @override
+    def finger_speed(self) -> float:
+        return max(abs(velocity) for _, velocity in self._body.joint_states(self._joints))
+
+    @override
+    def object_detected(self) -> bool:
+        _, _, _, position, orientation = self._body.link_state(self._gripper)
+        rotation = quat_to_mat(orientation)
+        start = position + rotation @ self._range_offset
+        end = start + rotation[:, 0] * self._reach
+        hit = pb.rayTest(start.tolist(), end.tolist(), physicsClientId=self._body.client)[0]
+        return bool(hit[0] >= 0)
+
+
+class PybulletHand(Hand):
+    """The person's arm chain and pads, each joint one of the model's force-limited servos."""
+
+    def __init__(self, world: PybulletWorld) -> None:
+        self._world = world
+        self._body = world.hand_body
+        rest = world.spec.layout.hand
+        self._rest_position = rest.position
+        self._rest_inverse = quat_conj(rest.quaternion)
+        joints = [self._body.joints[servo.joint] for servo in world.neutral.servos]
+        self.servos = ServoBank(self._body, world.neutral.servos, self._body.joint_inertia(joints), world.spec.timestep)
+        self._pads = [self._body.joints[name] for name in names.HAND_PADS]
+        self._palm = self._body.links[names.HAND_PALM]
+        self._travel = world.spec.hand.pad_travel
+        self._closure_command = 0.0
+
+    def joint_targets(self, pose: Pose) -> list[float]:
+        """Slide and hinge set-points that place the hand at ``pose`` (hinges: yaw, pitch, roll from rest)."""
+        w, x, y, z = quat_mul(pose.quaternion, self._rest_inverse).tolist()
+        roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+        pitch = math.asin(min(max(2.0 * (w * y - z * x), -1.0), 1.0))
+        yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+        return [*(pose.position - self._rest_position).tolist(), yaw, pitch, roll]
+
+    @override
+    def command(self, command: HandCommand) -> None:
+        self._closure_command = min(max(float(command.closure), 0.0), 1.0)
+        opening = (1.0 - self._closure_command) * self._travel
+        self.servos.targets = [*self.joint_targets(command.pose), opening, opening]
+
+    def commanded_closure(self) -> float:
+        """The finger closure last commanded."""
+        return self._closure_command
+
+    def _palm_state(self) -> tuple[Vector, Vector, Vector, Vector, Vector]:
+        return self._world.reading("palm_state", lambda: self._body.link_state(self._palm))
+
+    @override
+    def pose(self) -> Pose:
+        _, _, _, position, orientation = self._palm_state()
+        return Pose(position, orientation)
+
+    @override
+    def twist(self) -> Twist:
+        com, linear, angular, position, _ = self._palm_state()
+        return Twist(linear + cross(angular, position - com), angular)
+
+    @override
+    def closure(self) -> float:
+        (left, _), (right, _) = self._body.joint_states(self._pads)
+        return min(max(1.0 - 0.5 * (left + right) / self._travel, 0.0), 1.0)
+
+    @override
+    def force(self) -> Vector:
+        return np.array(self.servos.forces[:3])
+
+
+class PybulletWorld(World):
+    """A handover scene built in PyBullet from a ``SceneSpec``.
+
+    Args:
+        spec: the scene.
+        gui: open PyBullet's GUI window instead of running headless (DIRECT).
+    """
+
+    robot: PybulletFreeFlyer
+    gripper: PybulletGripper
+    hand: PybulletHand
+
+    def __init__(self, spec: SceneSpec, gui: bool = False) -> None:
+        self.spec = spec
+        self.neutral: Model = build_model(spec)
+        self.client = pb.connect(pb.GUI if gui else pb.DIRECT)
+        client = self.client
+        pb.setGravity(0.0, 0.0, 0.0, physicsClientId=client)
+        pb.setPhysicsEngineParameter(fixedTimeStep=spec.timestep, numSubSteps=0, deterministicOverlappingPairs=1,
+                                     physicsClientId=client)
+        with tempfile.TemporaryDirectory() as folder:
+            self.robot_body = load(client, Path(folder), self.neutral.robot, fixed=False)
+            self.object_body = load(client, Path(folder), self.neutral.object, fixed=False)
+            self.hand_body = load(client, Path(folder), self.neutral.hand, fixed=True)
+        self._readings: dict[str, object] = {}
+        self._time = 0.0
+        self._unstable: str | None = None
+        self._pads = {(self.robot_body.id, self.robot_body.links[name]): index for index, name in
+                      enumerate(names.FINGERS)}
+        self._pads |= {(self.hand_body.id, self.hand_body.links[name]): 2 + index for index, name in
+                       enumerate(names.HAND_PADS)}
+        self._touching = [False] * 4
+        self._grasper = {
+            "robot": (self.robot_body.id, self.robot_body.links[names.GRIPPER]),
+            "human": (self.hand_body.id, self.hand_body.links[names.HAND_PALM]),
+        }
+        self._latches = {
+            "robot": GraspLatch(spec.robot.gripper.grasp_capacity),
+            "human": GraspLatch(spec.hand.grasp_capacity),
+        }
+        self._constraints: dict[str, int] = {}
+        self._loads = {"robot": 0.0, "human": 0.0}
+        self.robot = PybulletFreeFlyer(self)
+        self.gripper = PybulletGripper(self)
+        self.hand = PybulletHand(self)
+        self._start_hand(spec)
+        self._update_contacts()
+
+    def site(self, link: str, site: str) -> tuple[float, float, float]:
+        """A site's position in its link's frame."""
+        return next(found.position for found in self.neutral.link(link).sites if found.name == site)
+
+    def reading(self, key: str, read: Callable[[], _T]) -> _T:
+        """A reading of the current state, computed at most once between two steps."""
+        if key not in self._readings:
+            self._readings[key] = read()
+        return self._readings[key]  # type: ignore[return-value]
+
+    def _start_hand(self, spec: SceneSpec) -> None:
+        """Hold the hand at rest; a giver's hand starts closed around the object."""
+        self.hand.command(HandCommand(0.0, spec.layout.hand, 0.0))
+        if spec.layout.hand_holds_object:
+            touching = spec.object.half_size[1] - 0.5 * spec.hand.closed_gap - 2e-4
+            for name in names.HAND_PADS:
+                pb.resetJointState(self.hand_body.id, self.hand_body.joints[name], touching,
+                                   physicsClientId=self.client)
+            self.hand.command(HandCommand(0.0, spec.layout.hand, 1.0))
+            pb.performCollisionDetection(physicsClientId=self.client)
+
+    @property
+    @override
+    def time(self) -> float:
+        return self._time
+
+    @property
+    @override
+    def timestep(self) -> float:
+        return self.spec.timestep
+
+    def _update_contacts(self) -> None:
+        touching = [False] * 4
+        for contact in pb.getContactPoints(bodyA=self.object_body.id, physicsClientId=self.client):
+            if contact[8] <= _TOUCH_DISTANCE:
+                pad = self._pads.get((contact[2], contact[4]))
+                if pad is not None:
+                    touching[pad] = True
+        self._touching = touching
+
+    def _engage(self, holder: str) -> None:
+        """Fix the object to the grasper where it is now (constraint frames are centre-of-mass frames)."""
+        body, link = self._grasper[holder]
+        state = pb.getLinkState(body, link, computeForwardKinematics=1, physicsClientId=self.client)
+        relative = Pose(np.array(state[0]), wxyz(state[1])).inverse().compose(self.object_pose())
+        constraint = pb.createConstraint(
+            body, link, self.object_body.id, -1, pb.JOINT_FIXED, [0.0, 0.0, 0.0], relative.position.tolist(),
+            [0.0, 0.0, 0.0], xyzw(relative.quaternion), [0.0, 0.0, 0.0, 1.0], physicsClientId=self.client,
+        )
+        pb.changeConstraint(constraint, maxForce=_MAX_GRASP_FORCE, physicsClientId=self.client)
+        self._constraints[holder] = constraint
+
+    def _update_grasps(self) -> None:
+        squeezing = {"robot": self.gripper.commanded_closed(), "human": self.hand.commanded_closure() > 0.0}
+        touching = {"robot": all(self._touching[:2]), "human": all(self._touching[2:])}
+        for holder, latch in self._latches.items():
+            was_engaged = latch.engaged
+            if latch.update(touching[holder], squeezing[holder], self._loads[holder]) and not was_engaged:
+                self._engage(holder)
+            elif was_engaged and not latch.engaged:
+                pb.removeConstraint(self._constraints.pop(holder), physicsClientId=self.client)
+
+    @override
+    def step(self, steps: int) -> None:
+        if steps < 1:
+            raise ValueError(f"steps must be at least 1, got {steps}")
+        self._update_grasps()
+        client, dt = self.client, self.spec.timestep
+        fingers, servos = self.gripper.drives, self.hand.servos
+        for _ in range(steps):
+            fingers.advance(dt)
+            fingers.apply()
+            servos.apply()
+            self.robot.apply_forces()
+            pb.stepSimulation(physicsClientId=client)
+        self._time += steps * dt
+        self._readings.clear()
+        for holder in self._latches:
+            constraint = self._constraints.get(holder)
+            forces = pb.getConstraintState(constraint, physicsClientId=client) if constraint is not None else ()
+            self._loads[holder] = norm(np.array(forces[:3])) if forces else 0.0
+        self._update_contacts()
+        self._check_stability()
+
+    def _check_stability(self) -> None:
+        if self._unstable is not None:
+            return
+        client = self.client
+        robot, obj = pb.getBaseVelocity(self.robot_body.id, physicsClientId=client), pb.getBaseVelocity(
+            self.object_body.id, physicsClientId=client
+        )
+        joints = self.robot_body.joint_states(self.robot_body.movable)
+        fastest = max(abs(value) for value in (*robot[0], *robot[1], *obj[0], *obj[1], *(v for _, v in joints)))
+        if not math.isfinite(fastest):
+            self._unstable = f"non-finite state at t={self._time:.3f} s"
+        elif fastest > _UNSTABLE_SPEED:
+            self._unstable = f"a body moves faster than {_UNSTABLE_SPEED} m/s or rad/s at t={self._time:.3f} s"
+
+    @override
+    def object_pose(self) -> Pose:
+        def read() -> Pose:
+            position, orientation = pb.getBasePositionAndOrientation(self.object_body.id, physicsClientId=self.client)
+            return Pose(np.array(position), wxyz(orientation))
+
+        return self.reading("object_pose", read)
+
+    @override
+    def object_twist(self) -> Twist:
+        linear, angular = pb.getBaseVelocity(self.object_body.id, physicsClientId=self.client)
+        return Twist(np.array(linear), np.array(angular))
+
+    @override
+    def holder(self) -> Holder:
+        robot, human = all(self._touching[:2]), all(self._touching[2:])
+        if robot and human:
+            return Holder.BOTH
+        if robot:
+            return Holder.ROBOT
+        if human:
+            return Holder.HUMAN
+        return Holder.NONE
+
+    @override
+    def instability(self) -> str | None:
+        return self._unstable
+
+    @override
+    def close(self) -> None:
+        if pb.isConnected(physicsClientId=self.client):
+            pb.disconnect(physicsClientId=self.client)
