@@ -14,6 +14,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from fsmcore.interfaces import Holder
+
 
 @dataclass
 class GraspLatch:
@@ -48,3 +50,56 @@ class GraspLatch:
         if not both_pads_touch:
             self.slipped = False
         return self.engaged
+
+
+GRASPERS = ("robot", "human")
+"""The two graspers: the robot's gripper and the person's hand."""
+
+
+class Grasps:
+    """Both graspers' latches and what the contacts say, kept by a world between steps.
+
+    The world reports which pads touch the object after every step
+    (``touching``) and the load each engaged constraint carried (``loads``);
+    ``update`` then says which constraints to create and which to remove.
+    """
+
+    def __init__(self, capacities: dict[str, float], pads: dict[str, str]) -> None:
+        """Latches with each grasper's friction capacity; ``pads`` maps each pad's name to its grasper."""
+        self.latches = {grasper: GraspLatch(capacities[grasper]) for grasper in GRASPERS}
+        self._pads = pads
+        self.loads = dict.fromkeys(GRASPERS, 0.0)
+        self._touching: frozenset[str] = frozenset()
+
+    def touching(self, pads: frozenset[str]) -> None:
+        """Record the pads in contact with the object now."""
+        self._touching = pads
+
+    def holds(self, grasper: str) -> bool:
+        """Both pads of ``grasper`` touch the object."""
+        return all(pad in self._touching for pad, owner in self._pads.items() if owner == grasper)
+
+    def holder(self) -> Holder:
+        """Who holds the object, from the contacts alone."""
+        robot, human = self.holds("robot"), self.holds("human")
+        if robot and human:
+            return Holder.BOTH
+        if robot:
+            return Holder.ROBOT
+        return Holder.HUMAN if human else Holder.NONE
+
+    def update(self, squeezing: dict[str, bool]) -> tuple[list[str], list[str]]:
+        """Run each latch on the latest contacts and loads.
+
+        Returns:
+            The graspers whose constraint must be engaged now, and those whose constraint must be removed.
+        """
+        engage, release = [], []
+        for grasper, latch in self.latches.items():
+            was_engaged = latch.engaged
+            latch.update(self.holds(grasper), squeezing[grasper], self.loads[grasper])
+            if latch.engaged and not was_engaged:
+                engage.append(grasper)
+            elif was_engaged and not latch.engaged:
+                release.append(grasper)
+        return engage, release

@@ -16,11 +16,12 @@ along their link's x axis.
 from __future__ import annotations
 
 import enum
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from fsmcore.geometry import IDENTITY_QUAT, Pose, Vector
+from fsmcore.geometry import IDENTITY_QUAT, Pose, Vector, quat_conj, quat_mul
 from fsmcore.scene import GRASP_SITE_DEPTH, SceneSpec
 
 ROBOT = "robot"
@@ -184,12 +185,12 @@ class Model:
 def box_inertial(half: tuple[float, float, float], mass: float, center: tuple[float, float, float]) -> Inertial:
     """A solid box's inertial."""
     x, y, z = (2.0 * v for v in half)
-    return Inertial(mass, (mass * (y * y + z * z) / 12, mass * (x * x + z * z) / 12, mass * (x * x + y * y) / 12),
-                    center)
+    return Inertial(
+        mass, (mass * (y * y + z * z) / 12, mass * (x * x + z * z) / 12, mass * (x * x + y * y) / 12), center
+    )
 
 
-def capsule_inertial(radius: float, half_length: float, mass: float,
-                     center: tuple[float, float, float]) -> Inertial:
+def capsule_inertial(radius: float, half_length: float, mass: float, center: tuple[float, float, float]) -> Inertial:
     """A solid capsule's inertial, axis along x (cylinder plus two hemispheres of the same density)."""
     cylinder_volume = np.pi * radius**2 * 2.0 * half_length
     sphere_volume = 4.0 / 3.0 * np.pi * radius**3
@@ -267,8 +268,7 @@ def _robot(spec: SceneSpec) -> Link:
         rgba=ARM_RGBA,
         friction=grip.friction,
     )
-    palm = Shape("gripper_palm", "box", grip.palm_half_size, rgba=ARM_RGBA, friction=grip.friction,
-                 mass=grip.palm_mass)
+    palm = Shape("gripper_palm", "box", grip.palm_half_size, rgba=ARM_RGBA, friction=grip.friction, mass=grip.palm_mass)
     gripper = Link(
         GRIPPER,
         Pose.of((robot.distal_length + palm_x, 0.0, 0.0)),
@@ -278,8 +278,9 @@ def _robot(spec: SceneSpec) -> Link:
         children=fingers,
     )
     link_half = (robot.link_radius, 0.5 * robot.distal_length)
-    distal_shape = Shape("distal", "capsule", link_half, (0.5 * robot.distal_length, 0.0, 0.0), ARM_RGBA,
-                         mass=robot.distal_mass)
+    distal_shape = Shape(
+        "distal", "capsule", link_half, (0.5 * robot.distal_length, 0.0, 0.0), ARM_RGBA, mass=robot.distal_mass
+    )
     distal = Link(
         "distal",
         Pose.of((robot.proximal_length, 0.0, 0.0)),
@@ -288,8 +289,14 @@ def _robot(spec: SceneSpec) -> Link:
         (distal_shape,),
         children=(gripper,),
     )
-    proximal_shape = Shape("proximal", "capsule", (robot.link_radius, 0.5 * robot.proximal_length),
-                           (0.5 * robot.proximal_length, 0.0, 0.0), ARM_RGBA, mass=robot.proximal_mass)
+    proximal_shape = Shape(
+        "proximal",
+        "capsule",
+        (robot.link_radius, 0.5 * robot.proximal_length),
+        (0.5 * robot.proximal_length, 0.0, 0.0),
+        ARM_RGBA,
+        mass=robot.proximal_mass,
+    )
     proximal = Link(
         "proximal",
         Pose.of(robot.arm_mount),
@@ -330,15 +337,50 @@ def _hand(spec: SceneSpec) -> Link:
         rgba=HAND_RGBA,
         friction=hand.friction,
     )
-    palm_shape = Shape(HAND_PALM, "box", hand.palm_half_size, (-GRASP_SITE_DEPTH - palm_x, 0.0, 0.0), HAND_RGBA,
-                       hand.friction, hand.palm_mass)
-    chain = Link(HAND_PALM, Pose(np.zeros(3), spec.layout.hand.quaternion), _shape_inertial(palm_shape),
-                 shapes=(palm_shape,), sites=(Site(HAND_SITE, (0.0, 0.0, 0.0)),), children=pads)
+    palm_shape = Shape(
+        HAND_PALM,
+        "box",
+        hand.palm_half_size,
+        (-GRASP_SITE_DEPTH - palm_x, 0.0, 0.0),
+        HAND_RGBA,
+        hand.friction,
+        hand.palm_mass,
+    )
+    chain = Link(
+        HAND_PALM,
+        Pose(np.zeros(3), spec.layout.hand.quaternion),
+        _shape_inertial(palm_shape),
+        shapes=(palm_shape,),
+        sites=(Site(HAND_SITE, (0.0, 0.0, 0.0)),),
+        children=pads,
+    )
     axes = [*np.eye(3), *np.eye(3)[::-1]]
     kinds = [JointKind.SLIDE] * 3 + [JointKind.HINGE] * 3
     for name, axis, kind in reversed(list(zip((*HAND_SLIDES, *HAND_HINGES), axes, kinds, strict=True))):
         chain = Link(name, Pose(), _chain_inertial(), Joint(name, kind, _vec(axis)), children=(chain,))
     return Link(HAND, Pose(spec.layout.hand.position, IDENTITY_QUAT.copy()), _chain_inertial(), children=(chain,))
+
+
+PAD_GRASPER = {**dict.fromkeys(FINGERS, "robot"), **dict.fromkeys(HAND_PADS, "human")}
+"""Which grasper each pad belongs to."""
+
+
+def hand_joint_targets(pose: Pose, rest: Pose) -> list[float]:
+    """Set-points of the person's arm chain (three slides, then yaw, pitch, roll) that put the hand at ``pose``.
+
+    The slides move along the world axes from the rest position; the hinges
+    turn the rest orientation by ``Rz(yaw) Ry(pitch) Rx(roll)``.
+    """
+    w, x, y, z = quat_mul(pose.quaternion, quat_conj(rest.quaternion)).tolist()
+    roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    pitch = math.asin(min(max(2.0 * (w * y - z * x), -1.0), 1.0))
+    yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    return [*(pose.position - rest.position).tolist(), yaw, pitch, roll]
+
+
+def pad_opening_on_object(spec: SceneSpec) -> float:
+    """The hand's pad joint position with the pads just touching the object (a giver's starting grip)."""
+    return spec.object.half_size[1] - 0.5 * spec.hand.closed_gap - 2e-4
 
 
 def build_model(spec: SceneSpec) -> Model:

@@ -16,8 +16,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
-from backends.model import FLASHLIGHT, OBJECT, RANGE_SITE, JointKind, Link, Model, build_model
-from fsmcore.scene import SceneSpec
+from backends.model import FLASHLIGHT, OBJECT, RANGE_SITE, JointKind, Link, Model
 
 ARM_LOCKS = {"tilt": "lock_tilt", "pan": "lock_pan"}
 GRASP_WELDS = {"robot": "grasp_robot", "human": "grasp_hand"}
@@ -50,17 +49,44 @@ def _body(parent: ET.Element, link: Link) -> None:
     for shape in link.shapes:
         if shape.kind == "capsule":
             radius, half_length = shape.size
+            offset = np.array([half_length, 0.0, 0.0])
             center = np.asarray(shape.position)
-            ends = np.concatenate((center - (half_length, 0, 0), center + (half_length, 0, 0)))
-            _sub(body, "geom", name=shape.name, type="capsule", fromto=ends, size=(radius,), rgba=shape.rgba,
-                 friction=(shape.friction, 0.01, 0.001), mass=0)
+            ends = [*(center - offset), *(center + offset)]
+            _sub(
+                body,
+                "geom",
+                name=shape.name,
+                type="capsule",
+                fromto=ends,
+                size=(radius,),
+                rgba=shape.rgba,
+                friction=(shape.friction, 0.01, 0.001),
+                mass=0,
+            )
         else:
-            _sub(body, "geom", name=shape.name, type="box", pos=shape.position, size=shape.size, rgba=shape.rgba,
-                 friction=(shape.friction, 0.01, 0.001), mass=0)
+            _sub(
+                body,
+                "geom",
+                name=shape.name,
+                type="box",
+                pos=shape.position,
+                size=shape.size,
+                rgba=shape.rgba,
+                friction=(shape.friction, 0.01, 0.001),
+                mass=0,
+            )
     for site in link.sites:
         if site.name == FLASHLIGHT:
-            _sub(body, "site", name=site.name, type="cylinder", pos=site.position, size=(0.02, 0.002),
-                 zaxis=(1, 0, 0), rgba="0.2 0.2 0.1 1")
+            _sub(
+                body,
+                "site",
+                name=site.name,
+                type="cylinder",
+                pos=site.position,
+                size=(0.02, 0.002),
+                zaxis=(1, 0, 0),
+                rgba="0.2 0.2 0.1 1",
+            )
         elif site.name == RANGE_SITE:
             _sub(body, "site", name=site.name, pos=site.position, zaxis=(1, 0, 0), size=(0.002,))
         else:
@@ -72,31 +98,58 @@ def _body(parent: ET.Element, link: Link) -> None:
 def _actuators(root: ET.Element, model: Model) -> None:
     actuators = _sub(root, "actuator")
     for finger in model.fingers:
-        _sub(actuators, "intvelocity", name=finger.joint, joint=finger.joint, kp=finger.kp, kv=finger.kv,
-             actrange=(0.0, finger.travel), ctrlrange=(-finger.speed, finger.speed),
-             forcerange=(-finger.limit, finger.limit))
+        _sub(
+            actuators,
+            "intvelocity",
+            name=finger.joint,
+            joint=finger.joint,
+            kp=finger.kp,
+            kv=finger.kv,
+            actrange=(0.0, finger.travel),
+            ctrlrange=(-finger.speed, finger.speed),
+            forcerange=(-finger.limit, finger.limit),
+        )
     for servo in model.servos:
-        _sub(actuators, "position", name=servo.joint, joint=servo.joint, kp=servo.kp, kv=servo.kv,
-             forcerange=(-servo.limit, servo.limit))
+        _sub(
+            actuators,
+            "position",
+            name=servo.joint,
+            joint=servo.joint,
+            kp=servo.kp,
+            kv=servo.kv,
+            forcerange=(-servo.limit, servo.limit),
+        )
 
 
 def _equalities(root: ET.Element, model: Model) -> None:
     equality = _sub(root, "equality")
     for joint in model.locked:
-        _sub(equality, "joint", name=ARM_LOCKS[joint], joint1=joint, polycoef=(0, 0, 0, 0, 0), solref=(0.004, 1.0),
-             solimp=(0.99, 0.999, 0.001))
+        _sub(
+            equality,
+            "joint",
+            name=ARM_LOCKS[joint],
+            joint1=joint,
+            polycoef=(0, 0, 0, 0, 0),
+            solref=(0.004, 1.0),
+            solimp=(0.99, 0.999, 0.001),
+        )
     for holder, link in model.grasp_links.items():
-        _sub(equality, "weld", name=GRASP_WELDS[holder], body1=link, body2=OBJECT, active="false",
-             solref=(0.01, 1.0))
+        _sub(equality, "weld", name=GRASP_WELDS[holder], body1=link, body2=OBJECT, active="false", solref=(0.01, 1.0))
 
 
-def scene_xml(spec: SceneSpec) -> str:
-    """The MJCF text of ``spec``'s scene."""
-    model = build_model(spec)
+def scene_xml(model: Model, timestep: float) -> str:
+    """The MJCF text of the scene ``model``, stepped every ``timestep`` seconds."""
     root = ET.Element("mujoco", model="handover")
     _sub(root, "compiler", angle="radian", autolimits="true")
-    _sub(root, "option", timestep=spec.timestep, gravity=(0, 0, 0), integrator="implicitfast", cone="elliptic",
-         impratio=10)
+    _sub(
+        root,
+        "option",
+        timestep=timestep,
+        gravity=(0, 0, 0),
+        integrator="implicitfast",
+        cone="elliptic",
+        impratio=10,
+    )
     visual = _sub(root, "visual")
     _sub(visual, "global", offwidth=1280, offheight=720)
     _sub(visual, "headlight", ambient=(0.35, 0.35, 0.35), diffuse=(0.6, 0.6, 0.6))

@@ -17,10 +17,10 @@ import mujoco
 import numpy as np
 from typing_extensions import override
 
-from backends.grasping import GraspLatch
 from backends import model as names
+from backends.grasping import Grasps
 from backends.mujoco import mjcf
-from fsmcore.geometry import Pose, Twist, Vector, cross, mat_to_quat, norm, quat_conj, quat_mul, quat_to_mat
+from fsmcore.geometry import Pose, Twist, Vector, cross, mat_to_quat, norm, quat_to_mat
 from fsmcore.interfaces import FreeFlyer, Gripper, Hand, HandCommand, Holder, World
 from fsmcore.scene import SceneSpec
 
@@ -238,9 +238,7 @@ class MujocoHand(Hand):
         self._readings = world.readings
         spec = world.spec.hand
         self._travel = spec.pad_travel
-        rest = world.spec.layout.hand
-        self._rest_position = rest.position
-        self._rest_inverse = quat_conj(rest.quaternion)
+        self._rest = world.spec.layout.hand
         self._site = _name_id(model, mujoco.mjtObj.mjOBJ_SITE, names.HAND_SITE)
         arm = [_name_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, name) for name in (*names.HAND_SLIDES, *names.HAND_HINGES)]
         pads = [_name_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, name) for name in names.HAND_PADS]
@@ -253,23 +251,12 @@ class MujocoHand(Hand):
         self._pad_qpos = [int(model.jnt_qposadr[j]) for j in pad_joints]
         self._closure_command = 0.0
 
-    def joint_targets(self, pose: Pose) -> list[float]:
-        """Slide and hinge set-points that place the hand at ``pose``.
-
-        The hinges turn by yaw, pitch and roll (``Rz Ry Rx``) from the rest orientation.
-        """
-        w, x, y, z = quat_mul(pose.quaternion, self._rest_inverse).tolist()
-        roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
-        pitch = math.asin(min(max(2.0 * (w * y - z * x), -1.0), 1.0))
-        yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-        return [*(pose.position - self._rest_position).tolist(), yaw, pitch, roll]
-
     @override
     def command(self, command: HandCommand) -> None:
-        data = self._data
         self._closure_command = min(max(float(command.closure), 0.0), 1.0)
         opening = (1.0 - self._closure_command) * self._travel
-        data.ctrl[self._arm.start : self._pads.stop] = [*self.joint_targets(command.pose), opening, opening]
+        targets = names.hand_joint_targets(command.pose, self._rest)
+        self._data.ctrl[self._arm.start : self._pads.stop] = [*targets, opening, opening]
 
     def commanded_closure(self) -> float:
         """The finger closure last commanded."""
@@ -304,7 +291,7 @@ class MujocoWorld(World):
     def __init__(self, spec: SceneSpec) -> None:
         self.spec = spec
         self.neutral = names.build_model(spec)
-        self.model = mujoco.MjModel.from_xml_string(mjcf.scene_xml(spec))
+        self.model = mujoco.MjModel.from_xml_string(mjcf.scene_xml(self.neutral, spec.timestep))
         self.data = mujoco.MjData(self.model)
         self.readings = _Readings()
         model = self.model
@@ -312,11 +299,7 @@ class MujocoWorld(World):
         self._object_geom = _name_id(model, mujoco.mjtObj.mjOBJ_GEOM, names.OBJECT)
         free = int(model.body_jntadr[self._object_body])
         self._object_dof = int(model.jnt_dofadr[free])
-        pad_names = (*names.FINGERS, *names.HAND_PADS)
-        self._pad_of_geom = [-1] * model.ngeom
-        for index, name in enumerate(pad_names):
-            self._pad_of_geom[_name_id(model, mujoco.mjtObj.mjOBJ_GEOM, name)] = index
-        self._touching = [False] * len(pad_names)
+        self._pad_of_geom = {_name_id(model, mujoco.mjtObj.mjOBJ_GEOM, pad): pad for pad in names.PAD_GRASPER}
         self._welds = {
             holder: _name_id(model, mujoco.mjtObj.mjOBJ_EQUALITY, name) for holder, name in mjcf.GRASP_WELDS.items()
         }
@@ -324,11 +307,9 @@ class MujocoWorld(World):
             "robot": _name_id(model, mujoco.mjtObj.mjOBJ_BODY, names.GRIPPER),
             "human": _name_id(model, mujoco.mjtObj.mjOBJ_BODY, names.HAND_PALM),
         }
-        self._loads = {holder: 0.0 for holder in self._welds}
-        self._latches = {
-            "robot": GraspLatch(spec.robot.gripper.grasp_capacity),
-            "human": GraspLatch(spec.hand.grasp_capacity),
-        }
+        self._grasps = Grasps(
+            {"robot": spec.robot.gripper.grasp_capacity, "human": spec.hand.grasp_capacity}, names.PAD_GRASPER
+        )
         self.robot = MujocoFreeFlyer(self)
         self.gripper = MujocoGripper(self)
         self.hand = MujocoHand(self)
@@ -342,11 +323,9 @@ class MujocoWorld(World):
         """Hold the hand at its rest pose; a giver's hand starts closed around the object."""
         self.hand.command(HandCommand(0.0, spec.layout.hand, 0.0))
         if spec.layout.hand_holds_object:
-            pads = [_name_id(self.model, mujoco.mjtObj.mjOBJ_JOINT, name) for name in names.HAND_PADS]
-            hand = spec.hand
-            touching = spec.object.half_size[1] - 0.5 * hand.closed_gap - 2e-4
-            for joint in pads:
-                self.data.qpos[self.model.jnt_qposadr[joint]] = touching
+            for name in names.HAND_PADS:
+                joint = _name_id(self.model, mujoco.mjtObj.mjOBJ_JOINT, name)
+                self.data.qpos[self.model.jnt_qposadr[joint]] = names.pad_opening_on_object(spec)
             self.hand.command(HandCommand(0.0, spec.layout.hand, 1.0))
 
     @override
@@ -360,16 +339,16 @@ class MujocoWorld(World):
         return float(self.model.opt.timestep)
 
     def _update_contacts(self) -> None:
-        touching = [False] * len(self._touching)
+        touching = set()
         count = self.data.ncon
         if count:
             obj, pad_of_geom = self._object_geom, self._pad_of_geom
             for first, second in self.data.contact.geom[:count].tolist():
                 if first == obj or second == obj:
-                    pad = pad_of_geom[first + second - obj]
-                    if pad >= 0:
-                        touching[pad] = True
-        self._touching = touching
+                    pad = pad_of_geom.get(first + second - obj)
+                    if pad is not None:
+                        touching.add(pad)
+        self._grasps.touching(frozenset(touching))
 
     def _weld_load(self, weld: int) -> float:
         """Force the weld carries in the constraint solution of the last full step.
@@ -399,15 +378,13 @@ class MujocoWorld(World):
         data.eq_active[weld] = 1
 
     def _update_grasps(self) -> None:
-        squeezing = {"robot": self.gripper.commanded_closed(), "human": self.hand.commanded_closure() > 0.0}
-        touching = {"robot": all(self._touching[:2]), "human": all(self._touching[2:])}
-        for holder, latch in self._latches.items():
-            weld = self._welds[holder]
-            was_engaged = latch.engaged
-            if latch.update(touching[holder], squeezing[holder], self._loads[holder]) and not was_engaged:
-                self._engage(holder)
-            elif was_engaged and not latch.engaged:
-                self.data.eq_active[weld] = 0
+        engage, release = self._grasps.update(
+            {"robot": self.gripper.commanded_closed(), "human": self.hand.commanded_closure() > 0.0}
+        )
+        for holder in release:
+            self.data.eq_active[self._welds[holder]] = 0
+        for holder in engage:
+            self._engage(holder)
 
     @override
     def step(self, steps: int) -> None:
@@ -420,7 +397,7 @@ class MujocoWorld(World):
         if steps > 1:
             mujoco.mj_step(model, data, nstep=steps - 1)
         for holder, weld in self._welds.items():
-            self._loads[holder] = self._weld_load(weld) if data.eq_active[weld] else 0.0
+            self._grasps.loads[holder] = self._weld_load(weld) if data.eq_active[weld] else 0.0
         mujoco.mj_step1(model, data)
         self.readings.clear()
         self._update_contacts()
@@ -452,17 +429,8 @@ class MujocoWorld(World):
 
     @override
     def holder(self) -> Holder:
-        robot = all(self._touching[:2])
-        human = all(self._touching[2:])
-        if robot and human:
-            return Holder.BOTH
-        if robot:
-            return Holder.ROBOT
-        if human:
-            return Holder.HUMAN
-        return Holder.NONE
+        return self._grasps.holder()
 
-    @override
     @override
     def instability(self) -> str | None:
         return self._unstable

@@ -1,0 +1,1 @@
+"""The PyBullet backend: the same scene through URDF, headless (DIRECT) by default."""

@@ -57,9 +57,10 @@ class Body:
         return [(state[0], state[1]) for state in pb.getJointStates(self.id, joints, physicsClientId=self.client)]
 
     def link_state(self, link: int) -> tuple[Vector, Vector, Vector, Vector, Vector]:
-        """A link's centre of mass, its linear and angular velocity, and its URDF frame (position, w-first orientation)."""
-        state = pb.getLinkState(self.id, link, computeLinkVelocity=1, computeForwardKinematics=1,
-                                physicsClientId=self.client)
+        """A link's centre of mass, its velocity and angular velocity, and its URDF frame (position, orientation)."""
+        state = pb.getLinkState(
+            self.id, link, computeLinkVelocity=1, computeForwardKinematics=1, physicsClientId=self.client
+        )
         return np.array(state[0]), np.array(state[6]), np.array(state[7]), np.array(state[4]), wxyz(state[5])
 
 
@@ -83,9 +84,18 @@ def load(client: int, folder: Path, root: Link, fixed: bool) -> Body:
     for link in root.walk():
         index = -1 if link is root else body.links[link.name]
         friction = link.shapes[0].friction if link.shapes else 1.0
-        pb.changeDynamics(body_id, index, linearDamping=0.0, angularDamping=0.0, lateralFriction=friction,
-                          spinningFriction=0.0, rollingFriction=0.0, physicsClientId=client)
+        pb.changeDynamics(
+            body_id,
+            index,
+            linearDamping=0.0,
+            angularDamping=0.0,
+            lateralFriction=friction,
+            spinningFriction=0.0,
+            rollingFriction=0.0,
+            physicsClientId=client,
+        )
     if body.movable:
-        pb.setJointMotorControlArray(body_id, body.movable, pb.VELOCITY_CONTROL, forces=[0.0] * len(body.movable),
-                                     physicsClientId=client)
+        pb.setJointMotorControlArray(
+            body_id, body.movable, pb.VELOCITY_CONTROL, forces=[0.0] * len(body.movable), physicsClientId=client
+        )
     return body

@@ -30,8 +30,9 @@ class ServoBank:
         forces: the force or torque each servo applied in the last step.
     """
 
-    def __init__(self, body: Body, servos: Sequence[Servo | FingerDrive], inertia: Sequence[float],
-                 timestep: float) -> None:
+    def __init__(
+        self, body: Body, servos: Sequence[Servo | FingerDrive], inertia: Sequence[float], timestep: float
+    ) -> None:
         """Servos on ``body``'s joints, ``inertia`` the joints' own inertia (the mass matrix's diagonal)."""
         self._body = body
         self._joints = [body.joints[servo.joint] for servo in servos]
@@ -49,8 +50,9 @@ class ServoBank:
         for (kp, kv, limit, implicit), target, state in zip(self._gains, self.targets, states, strict=True):
             force = (kp * (target - state[0]) - kv * state[1]) / implicit
             forces.append(min(max(force, -limit), limit))
-        pb.setJointMotorControlArray(self._body.id, self._joints, pb.TORQUE_CONTROL, forces=forces,
-                                     physicsClientId=self._body.client)
+        pb.setJointMotorControlArray(
+            self._body.id, self._joints, pb.TORQUE_CONTROL, forces=forces, physicsClientId=self._body.client
+        )
         self.forces = forces
 
 

@@ -28,11 +28,11 @@ import pybullet as pb
 from typing_extensions import override
 
 from backends import model as names
-from backends.grasping import GraspLatch
+from backends.grasping import GRASPERS, Grasps
 from backends.model import Model, build_model
-from backends.pybullet.bodies import Body, load, wxyz, xyzw
+from backends.pybullet.bodies import load, wxyz, xyzw
 from backends.pybullet.servos import FingerBank, ServoBank
-from fsmcore.geometry import Pose, Twist, Vector, cross, norm, quat_conj, quat_mul, quat_to_mat
+from fsmcore.geometry import Pose, Twist, Vector, cross, norm, quat_to_mat
 from fsmcore.interfaces import FreeFlyer, Gripper, Hand, HandCommand, Holder, World
 from fsmcore.scene import SceneSpec
 
@@ -63,8 +63,14 @@ class PybulletFreeFlyer(FreeFlyer):
         self._signal = 0.0
         self._disturbance: tuple[Vector, Vector] | None = None
         self.wrench = (np.zeros(3), np.zeros(3))
-        pb.setJointMotorControlArray(body.id, self._arm, pb.POSITION_CONTROL, targetPositions=[0.0] * len(self._arm),
-                                     forces=[_LOCK_TORQUE] * len(self._arm), physicsClientId=self._client)
+        pb.setJointMotorControlArray(
+            body.id,
+            self._arm,
+            pb.POSITION_CONTROL,
+            targetPositions=[0.0] * len(self._arm),
+            forces=[_LOCK_TORQUE] * len(self._arm),
+            physicsClientId=self._client,
+        )
 
     def _rotation(self) -> Vector:
         return quat_to_mat(self.base_pose().quaternion)
@@ -126,8 +132,15 @@ class PybulletFreeFlyer(FreeFlyer):
     def jacobian(self) -> Vector:
         positions, _ = self._joints()
         zeros = [0.0] * len(positions)
-        linear, angular = pb.calculateJacobian(self._body.id, self._gripper, self._ee_offset.tolist(), positions,
-                                               zeros, zeros, physicsClientId=self._client)
+        linear, angular = pb.calculateJacobian(
+            self._body.id,
+            self._gripper,
+            self._ee_offset.tolist(),
+            positions,
+            zeros,
+            zeros,
+            physicsClientId=self._client,
+        )
         rotation = self._rotation()
         return np.vstack((rotation @ np.array(linear), rotation @ np.array(angular))) @ self._selection()
 
@@ -136,7 +149,7 @@ class PybulletFreeFlyer(FreeFlyer):
         positions, _ = self._joints()
         mass = np.array(pb.calculateMassMatrix(self._body.id, positions, physicsClientId=self._client))
         selection = self._selection()
-        return selection.T @ mass @ selection
+        return np.asarray(selection.T @ mass @ selection)
 
     @override
     def bias_forces(self) -> Vector:
@@ -144,8 +157,9 @@ class PybulletFreeFlyer(FreeFlyer):
         pose, twist = self.base_pose(), self.base_twist()
         q = [*pose.position.tolist(), *xyzw(pose.quaternion), *positions]
         qdot = [*(self._body_map() @ twist.as_vector()).tolist(), *velocities]
-        forces = np.array(pb.calculateInverseDynamics(self._body.id, q, qdot, [0.0] * len(qdot),
-                                                      physicsClientId=self._client))
+        forces = np.array(
+            pb.calculateInverseDynamics(self._body.id, q, qdot, [0.0] * len(qdot), physicsClientId=self._client)
+        )
         rotation = self._rotation()
         return np.concatenate((rotation @ forces[:3], rotation @ forces[3:6], forces[self._v_index]))
 
@@ -174,8 +188,9 @@ class PybulletFreeFlyer(FreeFlyer):
         if self._disturbance is not None:
             push, twist = self._disturbance
             point = self.ee_pose().position
-            pb.applyExternalForce(body, self._gripper, push.tolist(), point.tolist(), pb.WORLD_FRAME,
-                                  physicsClientId=client)
+            pb.applyExternalForce(
+                body, self._gripper, push.tolist(), point.tolist(), pb.WORLD_FRAME, physicsClientId=client
+            )
             pb.applyExternalTorque(body, self._gripper, twist.tolist(), pb.WORLD_FRAME, physicsClientId=client)
 
     @override
@@ -193,8 +208,9 @@ class PybulletGripper(Gripper):
     def __init__(self, world: PybulletWorld) -> None:
         self._body = world.robot_body
         self._joints = [self._body.joints[drive.joint] for drive in world.neutral.fingers]
-        self.drives = FingerBank(self._body, world.neutral.fingers, self._body.joint_inertia(self._joints),
-                                 world.spec.timestep)
+        self.drives = FingerBank(
+            self._body, world.neutral.fingers, self._body.joint_inertia(self._joints), world.spec.timestep
+        )
         self._travel = world.neutral.fingers[0].travel
         self._range_offset = np.array(world.site(names.GRIPPER, names.RANGE_SITE))
         self._reach = world.neutral.range_reach
@@ -237,9 +253,7 @@ class PybulletHand(Hand):
     def __init__(self, world: PybulletWorld) -> None:
         self._world = world
         self._body = world.hand_body
-        rest = world.spec.layout.hand
-        self._rest_position = rest.position
-        self._rest_inverse = quat_conj(rest.quaternion)
+        self._rest = world.spec.layout.hand
         joints = [self._body.joints[servo.joint] for servo in world.neutral.servos]
         self.servos = ServoBank(self._body, world.neutral.servos, self._body.joint_inertia(joints), world.spec.timestep)
         self._pads = [self._body.joints[name] for name in names.HAND_PADS]
@@ -247,19 +261,11 @@ class PybulletHand(Hand):
         self._travel = world.spec.hand.pad_travel
         self._closure_command = 0.0
 
-    def joint_targets(self, pose: Pose) -> list[float]:
-        """Slide and hinge set-points that place the hand at ``pose`` (hinges: yaw, pitch, roll from rest)."""
-        w, x, y, z = quat_mul(pose.quaternion, self._rest_inverse).tolist()
-        roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
-        pitch = math.asin(min(max(2.0 * (w * y - z * x), -1.0), 1.0))
-        yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-        return [*(pose.position - self._rest_position).tolist(), yaw, pitch, roll]
-
     @override
     def command(self, command: HandCommand) -> None:
         self._closure_command = min(max(float(command.closure), 0.0), 1.0)
         opening = (1.0 - self._closure_command) * self._travel
-        self.servos.targets = [*self.joint_targets(command.pose), opening, opening]
+        self.servos.targets = [*names.hand_joint_targets(command.pose, self._rest), opening, opening]
 
     def commanded_closure(self) -> float:
         """The finger closure last commanded."""
@@ -306,8 +312,9 @@ class PybulletWorld(World):
         self.client = pb.connect(pb.GUI if gui else pb.DIRECT)
         client = self.client
         pb.setGravity(0.0, 0.0, 0.0, physicsClientId=client)
-        pb.setPhysicsEngineParameter(fixedTimeStep=spec.timestep, numSubSteps=0, deterministicOverlappingPairs=1,
-                                     physicsClientId=client)
+        pb.setPhysicsEngineParameter(
+            fixedTimeStep=spec.timestep, numSubSteps=0, deterministicOverlappingPairs=1, physicsClientId=client
+        )
         with tempfile.TemporaryDirectory() as folder:
             self.robot_body = load(client, Path(folder), self.neutral.robot, fixed=False)
             self.object_body = load(client, Path(folder), self.neutral.object, fixed=False)
@@ -315,21 +322,18 @@ class PybulletWorld(World):
         self._readings: dict[str, object] = {}
         self._time = 0.0
         self._unstable: str | None = None
-        self._pads = {(self.robot_body.id, self.robot_body.links[name]): index for index, name in
-                      enumerate(names.FINGERS)}
-        self._pads |= {(self.hand_body.id, self.hand_body.links[name]): 2 + index for index, name in
-                       enumerate(names.HAND_PADS)}
-        self._touching = [False] * 4
+        owners = {"robot": self.robot_body, "human": self.hand_body}
+        self._pads = {
+            (owners[grasper].id, owners[grasper].links[pad]): pad for pad, grasper in names.PAD_GRASPER.items()
+        }
         self._grasper = {
             "robot": (self.robot_body.id, self.robot_body.links[names.GRIPPER]),
             "human": (self.hand_body.id, self.hand_body.links[names.HAND_PALM]),
         }
-        self._latches = {
-            "robot": GraspLatch(spec.robot.gripper.grasp_capacity),
-            "human": GraspLatch(spec.hand.grasp_capacity),
-        }
+        self._grasps = Grasps(
+            {"robot": spec.robot.gripper.grasp_capacity, "human": spec.hand.grasp_capacity}, names.PAD_GRASPER
+        )
         self._constraints: dict[str, int] = {}
-        self._loads = {"robot": 0.0, "human": 0.0}
         self.robot = PybulletFreeFlyer(self)
         self.gripper = PybulletGripper(self)
         self.hand = PybulletHand(self)
@@ -352,8 +356,9 @@ class PybulletWorld(World):
         if spec.layout.hand_holds_object:
             touching = spec.object.half_size[1] - 0.5 * spec.hand.closed_gap - 2e-4
             for name in names.HAND_PADS:
-                pb.resetJointState(self.hand_body.id, self.hand_body.joints[name], touching,
-                                   physicsClientId=self.client)
+                pb.resetJointState(
+                    self.hand_body.id, self.hand_body.joints[name], touching, physicsClientId=self.client
+                )
             self.hand.command(HandCommand(0.0, spec.layout.hand, 1.0))
             pb.performCollisionDetection(physicsClientId=self.client)
 
@@ -368,13 +373,13 @@ class PybulletWorld(World):
         return self.spec.timestep
 
     def _update_contacts(self) -> None:
-        touching = [False] * 4
+        touching = set()
         for contact in pb.getContactPoints(bodyA=self.object_body.id, physicsClientId=self.client):
             if contact[8] <= _TOUCH_DISTANCE:
                 pad = self._pads.get((contact[2], contact[4]))
                 if pad is not None:
-                    touching[pad] = True
-        self._touching = touching
+                    touching.add(pad)
+        self._grasps.touching(frozenset(touching))
 
     def _engage(self, holder: str) -> None:
         """Fix the object to the grasper where it is now (constraint frames are centre-of-mass frames)."""
@@ -382,21 +387,29 @@ class PybulletWorld(World):
         state = pb.getLinkState(body, link, computeForwardKinematics=1, physicsClientId=self.client)
         relative = Pose(np.array(state[0]), wxyz(state[1])).inverse().compose(self.object_pose())
         constraint = pb.createConstraint(
-            body, link, self.object_body.id, -1, pb.JOINT_FIXED, [0.0, 0.0, 0.0], relative.position.tolist(),
-            [0.0, 0.0, 0.0], xyzw(relative.quaternion), [0.0, 0.0, 0.0, 1.0], physicsClientId=self.client,
+            body,
+            link,
+            self.object_body.id,
+            -1,
+            pb.JOINT_FIXED,
+            [0.0, 0.0, 0.0],
+            relative.position.tolist(),
+            [0.0, 0.0, 0.0],
+            xyzw(relative.quaternion),
+            [0.0, 0.0, 0.0, 1.0],
+            physicsClientId=self.client,
         )
         pb.changeConstraint(constraint, maxForce=_MAX_GRASP_FORCE, physicsClientId=self.client)
         self._constraints[holder] = constraint
 
     def _update_grasps(self) -> None:
-        squeezing = {"robot": self.gripper.commanded_closed(), "human": self.hand.commanded_closure() > 0.0}
-        touching = {"robot": all(self._touching[:2]), "human": all(self._touching[2:])}
-        for holder, latch in self._latches.items():
-            was_engaged = latch.engaged
-            if latch.update(touching[holder], squeezing[holder], self._loads[holder]) and not was_engaged:
-                self._engage(holder)
-            elif was_engaged and not latch.engaged:
-                pb.removeConstraint(self._constraints.pop(holder), physicsClientId=self.client)
+        engage, release = self._grasps.update(
+            {"robot": self.gripper.commanded_closed(), "human": self.hand.commanded_closure() > 0.0}
+        )
+        for holder in release:
+            pb.removeConstraint(self._constraints.pop(holder), physicsClientId=self.client)
+        for holder in engage:
+            self._engage(holder)
 
     @override
     def step(self, steps: int) -> None:
@@ -413,10 +426,10 @@ class PybulletWorld(World):
             pb.stepSimulation(physicsClientId=client)
         self._time += steps * dt
         self._readings.clear()
-        for holder in self._latches:
+        for holder in GRASPERS:
             constraint = self._constraints.get(holder)
             forces = pb.getConstraintState(constraint, physicsClientId=client) if constraint is not None else ()
-            self._loads[holder] = norm(np.array(forces[:3])) if forces else 0.0
+            self._grasps.loads[holder] = norm(np.array(forces[:3])) if forces else 0.0
         self._update_contacts()
         self._check_stability()
 
@@ -424,8 +437,9 @@ class PybulletWorld(World):
         if self._unstable is not None:
             return
         client = self.client
-        robot, obj = pb.getBaseVelocity(self.robot_body.id, physicsClientId=client), pb.getBaseVelocity(
-            self.object_body.id, physicsClientId=client
+        robot, obj = (
+            pb.getBaseVelocity(self.robot_body.id, physicsClientId=client),
+            pb.getBaseVelocity(self.object_body.id, physicsClientId=client),
         )
         joints = self.robot_body.joint_states(self.robot_body.movable)
         fastest = max(abs(value) for value in (*robot[0], *robot[1], *obj[0], *obj[1], *(v for _, v in joints)))
@@ -449,14 +463,7 @@ class PybulletWorld(World):
 
     @override
     def holder(self) -> Holder:
-        robot, human = all(self._touching[:2]), all(self._touching[2:])
-        if robot and human:
-            return Holder.BOTH
-        if robot:
-            return Holder.ROBOT
-        if human:
-            return Holder.HUMAN
-        return Holder.NONE
+        return self._grasps.holder()
 
     @override
     def instability(self) -> str | None:
