@@ -7,8 +7,8 @@ project::
     [project.entry-points."handover.backends"]
     mybackend = "my_package.world:MyWorld"
 
-The entry point must name a callable that takes a ``SceneSpec`` and returns a
-``World``. A backend whose engine is not installed raises one
+The entry point must name a callable that takes a ``SceneSpec`` (and any
+keyword options of its own) and returns a ``World``. A backend whose engine is not installed raises one
 ``BackendNotInstalledError`` naming the package to install.
 """
 
@@ -24,7 +24,8 @@ from fsmcore.scene import SceneSpec
 
 ENTRY_POINT_GROUP = "handover.backends"
 
-WorldFactory = Callable[[SceneSpec], World]
+WorldFactory = Callable[..., World]
+"""Makes a world from a ``SceneSpec``, with backend-specific keyword options (such as ``gui``)."""
 
 
 class BackendError(LookupError):
@@ -117,11 +118,11 @@ def backend(name: str) -> BackendEntry:
     return entries[name]
 
 
-def make_world(name: str, spec: SceneSpec) -> World:
-    """Build ``spec``'s scene in the backend registered as ``name``.
+def make_world(name: str, spec: SceneSpec, **options: object) -> World:
+    """Build ``spec``'s scene in the backend registered as ``name``, passing it ``options``.
 
     Raises:
         UnknownBackendError: for a name nobody registered.
         BackendNotInstalledError: when its engine is missing.
     """
-    return backend(name).load()(spec)
+    return backend(name).load()(spec, **options)

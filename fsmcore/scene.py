@@ -203,6 +203,11 @@ def facing(yaw: float) -> Vector:
     return quat_from_axis_angle(np.array([0.0, 0.0, 1.0]), yaw)
 
 
+def object_in_hand(hand: Pose, obj: ObjectSpec) -> Pose:
+    """Pose of the object held at its end by a hand at ``hand`` (the object's axes stay the world's)."""
+    return Pose(hand.compose(Pose.of((obj.grasp_offset, 0.0, 0.0))).position, np.array([1.0, 0.0, 0.0, 0.0]))
+
+
 @dataclass(frozen=True)
 class Layout:
     """Where everything starts, in the world frame.

@@ -17,10 +17,10 @@ import numpy as np
 
 from fsmcore.declaration import Sequence as SequenceDecl
 from fsmcore.episode import Episode, Target, Thresholds
-from fsmcore.geometry import IDENTITY_QUAT, Pose
+from fsmcore.geometry import Pose
 from fsmcore.interfaces import World
 from fsmcore.runner import Verdict
-from fsmcore.scene import Layout, ObjectSpec, facing
+from fsmcore.scene import Layout, ObjectSpec, facing, object_in_hand
 from fsmcore.trace import Trace
 from handover_tasks import sequences, success
 
@@ -29,11 +29,6 @@ HAND_REST = Pose.of((1.45, 0.0, -0.06), facing(np.pi))
 OBJECT_START = Pose.of((0.75, -0.25, 0.0))
 PREGRASP_STANDOFF = 0.08
 """The gripper stops this far (m) short of the grasp, then moves straight in."""
-
-
-def object_in_hand(hand: Pose, obj: ObjectSpec) -> Pose:
-    """Pose of the object held at its end by a hand at ``hand`` (the object's axes stay the world's)."""
-    return Pose(hand.compose(Pose.of((obj.grasp_offset, 0.0, 0.0))).position, IDENTITY_QUAT.copy())
 
 
 def _object_waypoints(episode: Episode) -> Sequence[Pose]:

@@ -12,10 +12,10 @@ import sys
 from collections.abc import Sequence
 from typing import NoReturn
 
-from handover_tasks.cli import diagram, listing, run
+from handover_tasks.cli import check_backend, diagram, listing, run
 from handover_tasks.cli.common import EXIT_BAD_INPUT, InputError
 
-COMMANDS = (run, listing, diagram)
+COMMANDS = (run, listing, diagram, check_backend)
 """Each module adds one sub-command through ``add_parser(subparsers)``."""
 
 

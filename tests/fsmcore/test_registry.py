@@ -52,3 +52,28 @@ def test_the_mujoco_backend_is_registered_and_built_lazily() -> None:
     entry = registry.backend("mujoco")
     assert entry.target == "backends.mujoco.world:MujocoWorld"
     assert make_world("mujoco", SceneSpec()).time == 0.0
+
+
+def test_pybullet_is_registered_as_an_optional_extra() -> None:
+    entry = registry.backend("pybullet")
+    assert entry.engine_module == "pybullet"
+    assert "space-handover[pybullet]" in entry.requirement
+
+
+def test_a_missing_engine_exits_two_with_what_to_install(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from handover_tasks.cli import main
+
+    missing = registry.BackendEntry(
+        "pybullet",
+        "backends.pybullet.world:PybulletWorld",
+        "PyBullet",
+        "space-handover[pybullet]",
+        "pybullet_is_not_installed",
+    )
+    monkeypatch.setattr(registry, "_BUILTIN", (registry._BUILTIN[0], missing))
+    assert main(["run", "--backend", "pybullet", "--quiet"]) == 2
+    error = capsys.readouterr().err.strip().splitlines()
+    assert len(error) == 1
+    assert "pip install 'space-handover[pybullet]'" in error[0]

@@ -1,4 +1,4 @@
-"""The paper's handovers end to end on the real MuJoCo engine.
+"""The paper's handovers end to end on the real engines, MuJoCo and PyBullet.
 
 Success is read from the physics by the tasks' criteria; these tests check both
 the verdict and the physical facts behind it, and the ordering of the events
@@ -6,8 +6,6 @@ the paper prescribes.
 """
 
 from __future__ import annotations
-
-import functools
 
 import numpy as np
 import pytest
@@ -17,13 +15,10 @@ from fsmcore.runner import EpisodeResult, Outcome
 from fsmcore.trace import COLUMNS, HOLDER_CODES, EventEntry
 from handover_tasks.session import HandoverRun, run_handover
 from handover_tasks.tasks import TASKS
+from tests.episodes import episode
 
 BEHAVIORS = ["rigid", "compliant"]
-
-
-@functools.cache
-def episode(task: str, behavior: str, participant: str | None = None, seed: int = 0) -> EpisodeResult:
-    return run_handover(HandoverRun(task=task, behavior=behavior, participant=participant, seed=seed))
+BACKENDS = ["mujoco", "pybullet"]
 
 
 def _events(result: EpisodeResult) -> list[EventEntry]:
@@ -40,19 +35,21 @@ def _entered(result: EpisodeResult, suffix: str) -> float:
     return next(entry.t for entry in result.trace.timeline if entry.path.endswith(suffix))
 
 
+@pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("behavior", BEHAVIORS)
 @pytest.mark.parametrize("task", list(TASKS))
-def test_default_participant_handover_succeeds(task: str, behavior: str) -> None:
-    result = episode(task, behavior)
+def test_default_participant_handover_succeeds(task: str, behavior: str, backend: str) -> None:
+    result = episode(task, behavior, backend=backend)
     assert result.outcome is Outcome.SUCCESS, result.reason
     assert not result.object_lost
     assert result.retries == 0
     assert result.max_hand_force < 140.0
 
 
+@pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("behavior", BEHAVIORS)
-def test_robot_to_human_ends_with_the_object_in_the_hand_and_the_gripper_open(behavior: str) -> None:
-    result = episode("robot-to-human", behavior)
+def test_robot_to_human_ends_with_the_object_in_the_hand_and_the_gripper_open(behavior: str, backend: str) -> None:
+    result = episode("robot-to-human", behavior, backend=backend)
     assert result.holder_at_end is Holder.HUMAN
     final = result.trace.series[-1]
     assert final[COLUMNS.index("gripper_aperture")] > 0.9
@@ -61,28 +58,31 @@ def test_robot_to_human_ends_with_the_object_in_the_hand_and_the_gripper_open(be
     assert np.linalg.norm(ee - obj) > 0.3
 
 
+@pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("behavior", BEHAVIORS)
-def test_human_to_robot_ends_with_the_object_between_the_fingers(behavior: str) -> None:
-    result = episode("human-to-robot", behavior)
+def test_human_to_robot_ends_with_the_object_between_the_fingers(behavior: str, backend: str) -> None:
+    result = episode("human-to-robot", behavior, backend=backend)
     assert result.holder_at_end is Holder.ROBOT
     final = result.trace.series[-1]
     assert final[COLUMNS.index("gripper_aperture")] > 0.15
     assert final[COLUMNS.index("hand_target_closure")] == 0.0
 
 
+@pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("behavior", BEHAVIORS)
-def test_collaborative_passes_the_object_person_robot_person(behavior: str) -> None:
-    holders = episode("collaborative", behavior).trace.column("holder")
+def test_collaborative_passes_the_object_person_robot_person(behavior: str, backend: str) -> None:
+    holders = episode("collaborative", behavior, backend=backend).trace.column("holder")
     changes = [int(code) for index, code in enumerate(holders) if index == 0 or code != holders[index - 1]]
     robot_alone = changes.index(HOLDER_CODES["robot"])
     assert HOLDER_CODES["human"] in changes[:robot_alone]
     assert changes[-1] == HOLDER_CODES["human"]
 
 
+@pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("behavior", BEHAVIORS)
 @pytest.mark.parametrize("task", list(TASKS))
-def test_impedance_control_brackets_the_transfer(task: str, behavior: str) -> None:
-    result = episode(task, behavior)
+def test_impedance_control_brackets_the_transfer(task: str, behavior: str, backend: str) -> None:
+    result = episode(task, behavior, backend=backend)
     timeline = result.trace.timeline
     transfers = [entry for entry in timeline if entry.phase.endswith("transfer")]
     assert transfers
@@ -101,9 +101,10 @@ def test_impedance_control_brackets_the_transfer(task: str, behavior: str) -> No
         assert not [entry for entry in events if entry.event == "move" and on.t <= entry.t < off.t]
 
 
+@pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("behavior", BEHAVIORS)
-def test_withdrawing_giver_triggers_failed_grasp_detection_and_retry(behavior: str) -> None:
-    result = episode("human-to-robot", behavior, "withdrawing-giver")
+def test_withdrawing_giver_triggers_failed_grasp_detection_and_retry(behavior: str, backend: str) -> None:
+    result = episode("human-to-robot", behavior, "withdrawing-giver", backend=backend)
     names = result.trace.event_names()
     failed = names.index("grasp_failed")
     closes = [index for index, name in enumerate(names) if name == "gripper_close"]
@@ -119,9 +120,10 @@ def test_withdrawing_giver_triggers_failed_grasp_detection_and_retry(behavior: s
     assert aperture <= 0.15
 
 
+@pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("behavior", BEHAVIORS)
-def test_absent_person_in_robot_to_human_times_out_with_the_robot_still_holding(behavior: str) -> None:
-    result = episode("robot-to-human", behavior, "absent")
+def test_absent_person_in_robot_to_human_times_out_with_the_robot_still_holding(behavior: str, backend: str) -> None:
+    result = episode("robot-to-human", behavior, "absent", backend=backend)
     assert result.outcome is Outcome.TIMEOUT
     assert result.holder_at_end is Holder.ROBOT
     assert "release" not in result.trace.event_names()

@@ -1,0 +1,16 @@
+"""Episodes shared by the test modules: each configuration runs once per test session, on the real engine."""
+
+from __future__ import annotations
+
+import functools
+
+from fsmcore.runner import EpisodeResult
+from handover_tasks.session import HandoverRun, run_handover
+
+
+@functools.cache
+def episode(
+    task: str, behavior: str = "rigid", participant: str | None = None, seed: int = 0, backend: str = "mujoco"
+) -> EpisodeResult:
+    """The result of one handover, computed on first use."""
+    return run_handover(HandoverRun(task=task, behavior=behavior, participant=participant, seed=seed, backend=backend))
