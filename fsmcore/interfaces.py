@@ -42,7 +42,7 @@ class Holder(enum.Enum):
 
 
 class FreeFlyer(ABC):
-    """The free-flying robot: body, arm (joints fixed at their set-point) and signal light.
+    """The free-flying robot: body, arm (joints locked unless freed) and signal light.
 
     Generalised velocities follow the paper's ordering with physical angular
     velocity: ``v = [p_b_dot (world), omega_b (world), q_dot]`` of size ``6 + n``.
@@ -98,6 +98,26 @@ class FreeFlyer(ABC):
 
         Holds until the next call; zero removes it. Used by validation
         experiments and tests; the handover itself never calls it.
+        """
+
+    @abstractmethod
+    def set_arm_locked(self, locked: bool) -> None:
+        """Lock the arm joints where they are now (True), or free them (False).
+
+        The arm starts locked at its built pose, as the paper fixes it (Eq. 16);
+        a locked joint holds its angle against any load. Freed, the joints move
+        under the arm torques (``apply_arm_torques``) and the reactions of the
+        body; locking again holds them at the angles of that moment, not the
+        built ones. Takes effect from the next physics step.
+        """
+
+    @abstractmethod
+    def apply_arm_torques(self, torques: Vector) -> None:
+        """Command the arm joint motors (N m), proximal first; holds until the next call.
+
+        Torques act on the joints (and, reacting, on the links before them)
+        whether the arm is locked or free; locked, the lock absorbs them. Zero
+        turns the motors off. Used by whole-body impedance control.
         """
 
     @abstractmethod

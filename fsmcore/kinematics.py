@@ -128,3 +128,24 @@ def physical_force(generalized_force: Vector, base_rpy: Vector) -> Vector:
     _check_pitch(base_rpy)
     force[3:6] = np.linalg.solve(rate_matrix(base_rpy).T, force[3:6])
     return force
+
+
+def paper_velocity(physical_velocity: Vector, base_rpy: Vector) -> Vector:
+    """``xi_dot = T^-1 v``: the body's roll-pitch-yaw rates in place of its angular velocity.
+
+    Raises:
+        RpySingularityError: at pitch = +-90 deg of the body.
+    """
+    velocity = np.array(physical_velocity, dtype=float)
+    velocity[3:6] = inverse_rate_matrix(base_rpy) @ velocity[3:6]
+    return velocity
+
+
+def task_force(force: Vector, torque: Vector, ee_rpy: Vector) -> Vector:
+    """A wrench at the end-effector as the paper's ``f_ext`` on ``x = [p_e, phi_e]``.
+
+    It does the same work on ``x_dot`` as the wrench on ``[v_e; omega_e]``, so
+    ``f_ext = S^-T [force; torque] = [force; N(phi_e)^T torque]`` and
+    ``J^T f_ext`` is the generalised force of the wrench on ``xi``.
+    """
+    return np.concatenate((force, rate_matrix(ee_rpy).T @ torque))

@@ -3,7 +3,9 @@
 ``Robot`` wraps a backend's ``FreeFlyer`` with the engine-free controllers. Its
 command methods only choose what to do; ``tick`` runs once per control tick,
 evaluates the active controller, saturates the thrusters if limits are set and
-applies the wrench, which then holds until the next tick.
+applies the wrench (and, in whole-body impedance control, the arm torques),
+which then holds until the next tick. The arm is locked except during
+whole-body impedance control.
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fsmcore.controllers.impedance import ImpedanceController, ImpedanceGains, ImpedanceState
+from fsmcore.controllers.impedance import ImpedanceController, ImpedanceGains, ImpedanceState, WholeBody
 from fsmcore.controllers.motion import MotionLimits, PoseTracker, Reference, StraightLine, TrackingGains
 from fsmcore.geometry import Pose, Twist, Vector, as_vector
 from fsmcore.interfaces import FreeFlyer
@@ -100,7 +102,7 @@ class Robot:
         """Fly the end-effector through ``waypoints`` in order, stopping at each."""
         if not waypoints:
             raise ValueError("a move needs at least one waypoint")
-        self._impedance = None
+        self._end_impedance()
         start = self.plant.base_pose()
         self._legs = []
         leg_start = now
@@ -112,17 +114,33 @@ class Robot:
         self._hold = self._legs[-1].goal
         self.mode = RobotMode.MOVE
 
+    def _end_impedance(self) -> None:
+        """Drop the impedance controller; after whole-body control, stop the arm motors and lock the arm."""
+        if self._impedance is not None and self._impedance.whole_body is not None:
+            self.plant.apply_arm_torques(np.zeros(len(self.plant.arm_joint_positions())))
+            self.plant.set_arm_locked(True)
+        self._impedance = None
+
     def hold(self) -> None:
         """Keep the body where it is now."""
-        self._impedance = None
+        self._end_impedance()
         self._legs = []
         self._hold = self.plant.base_pose()
         self.mode = RobotMode.HOLD
 
-    def impedance_on(self, gains: ImpedanceGains, setpoint: Pose | None = None) -> None:
-        """Switch to impedance control (Eq. 13) about ``setpoint`` (default: where the end-effector is)."""
+    def impedance_on(
+        self, gains: ImpedanceGains, setpoint: Pose | None = None, whole_body: WholeBody | None = None
+    ) -> None:
+        """Switch to impedance control (Eq. 13) about ``setpoint`` (default: where the end-effector is).
+
+        With ``whole_body`` the arm is freed and driven too; otherwise it stays locked (Eq. 16).
+        """
+        self._end_impedance()
         self._legs = []
-        self._impedance = ImpedanceController(gains, setpoint or self.plant.ee_pose())
+        target = setpoint or self.plant.ee_pose()
+        if whole_body is not None:
+            self.plant.set_arm_locked(False)
+        self._impedance = ImpedanceController(gains, target, whole_body)
         self.mode = RobotMode.IMPEDANCE
 
     def impedance_off(self) -> None:
@@ -163,7 +181,7 @@ class Robot:
         return Reference(pose, Twist(), np.zeros(3), np.zeros(3))
 
     def tick(self, now: float) -> Vector:
-        """Evaluate the active controller, apply its wrench and return it (force, torque)."""
+        """Evaluate the active controller, apply its wrench (and arm torques) and return the wrench."""
         plant = self.plant
         if self._impedance is not None:
             state = self._impedance.evaluate(plant)
@@ -175,5 +193,7 @@ class Robot:
         if self.thrusters is not None:
             force, torque = self.thrusters.saturate(force, torque, plant.base_pose().rotation)
         plant.apply_base_wrench(force, torque)
+        if self.last_impedance is not None and self.last_impedance.arm_torques.size:
+            plant.apply_arm_torques(self.last_impedance.arm_torques)
         self.last_wrench = np.concatenate((force, torque))
         return self.last_wrench

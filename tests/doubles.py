@@ -87,6 +87,14 @@ class PointMassFlyer(FreeFlyer):
         raise NotImplementedError("the point-mass double has no end-effector dynamics")
 
     @override
+    def set_arm_locked(self, locked: bool) -> None:
+        raise NotImplementedError("the point-mass double has no arm joints to free")
+
+    @override
+    def apply_arm_torques(self, torques: Vector) -> None:
+        raise NotImplementedError("the point-mass double has no arm joints to drive")
+
+    @override
     def set_signal(self, level: float) -> None:
         self._signal = level
 

@@ -8,8 +8,10 @@ The scene, in microgravity (gravity zero):
 
 * ``robot``: a free body (the cube), with the arm ``tilt`` (about y) and ``pan``
   (about z) hinges held at their set-point by joint equality constraints, as the
-  paper fixes them, and a gripper whose two slide fingers are driven by
-  integrated-velocity servos (constant finger speed, force-limited grip).
+  paper fixes them (the backend switches them off for whole-body control, when
+  torque motors on the two hinges drive the arm), and a gripper whose two slide
+  fingers are driven by integrated-velocity servos (constant finger speed,
+  force-limited grip).
 * ``object``: a free bar.
 * ``hand``: a wrist on three world-axis slides and three hinges (the person's
   arm), each a force-limited position servo, carrying a palm with two slide pads.
@@ -31,6 +33,7 @@ GRIPPER = "gripper"
 FINGERS = ("finger_left", "finger_right")
 ARM_JOINTS = ("tilt", "pan")
 ARM_LOCKS = ("lock_tilt", "lock_pan")
+ARM_MOTORS = ("tilt_motor", "pan_motor")
 EE_SITE = "ee"
 RANGE_SENSOR = "palm_range"
 OBJECT = "object"
@@ -257,6 +260,8 @@ def _actuators(root: ET.Element, spec: SceneSpec) -> None:
             forcerange=(-hand.grip_force, hand.grip_force),
             ctrlrange=(0.0, hand.pad_travel),
         )
+    for name, joint in zip(ARM_MOTORS, ARM_JOINTS, strict=True):
+        _sub(actuators, "motor", name=name, joint=joint, gear=(1.0,))
 
 
 def _equalities(root: ET.Element) -> None:

@@ -19,7 +19,18 @@ from typing_extensions import override
 
 from backends.grasping import GraspLatch
 from backends.mujoco import mjcf
-from fsmcore.geometry import Pose, Twist, Vector, cross, mat_to_quat, norm, quat_conj, quat_mul, quat_to_mat
+from fsmcore.geometry import (
+    Pose,
+    Twist,
+    Vector,
+    as_vector,
+    cross,
+    mat_to_quat,
+    norm,
+    quat_conj,
+    quat_mul,
+    quat_to_mat,
+)
 from fsmcore.interfaces import FreeFlyer, Gripper, Hand, HandCommand, Holder, World
 from fsmcore.scene import SceneSpec
 
@@ -87,6 +98,8 @@ class MujocoFreeFlyer(FreeFlyer):
         self._signal = 0.0
         self._gripper = _name_id(model, mujoco.mjtObj.mjOBJ_BODY, mjcf.GRIPPER)
         self._disturbance: tuple[Vector, Vector] | None = None
+        self._locks = [_name_id(model, mujoco.mjtObj.mjOBJ_EQUALITY, name) for name in mjcf.ARM_LOCKS]
+        self._arm_motors = [_name_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, name) for name in mjcf.ARM_MOTORS]
 
     def _body_rotation(self) -> Vector:
         return self._data.xmat[self._body].reshape(3, 3)
@@ -167,6 +180,24 @@ class MujocoFreeFlyer(FreeFlyer):
         applied = self._data.xfrc_applied[self._gripper]
         applied[:3] = force
         applied[3:] = torque + cross(arm, force)
+
+    @override
+    def set_arm_locked(self, locked: bool) -> None:
+        """Switch the joint equalities that hold the arm; locking re-targets them to the angles of now.
+
+        ``mj_step1`` has already built this step's constraint rows: it runs again
+        (positions and velocities are unchanged) so that the change holds from this step.
+        """
+        for lock, address in zip(self._locks, self._arm_qpos, strict=True):
+            if locked:
+                # A one-joint equality holds q - qpos0 at its first polynomial coefficient.
+                self._model.eq_data[lock, 0] = self._data.qpos[address] - self._model.qpos0[address]
+            self._data.eq_active[lock] = int(locked)
+        mujoco.mj_step1(self._model, self._data)
+
+    @override
+    def apply_arm_torques(self, torques: Vector) -> None:
+        self._data.ctrl[self._arm_motors] = as_vector(torques, len(self._arm_motors), "arm torques")
 
     @override
     def set_signal(self, level: float) -> None:

@@ -2,27 +2,30 @@
 
 ``u = J^T (-k_B x_dot + k_D x_tilde)`` with ``x_tilde = x_d - x`` and the set-point
 fixed during the transfer (``x_d_dot = x_d_ddot = 0``). As in the paper's
-implementation the arm joints are fixed (Eq. 16), so ``J`` is the square block of
-the body's six coordinates and ``u`` acts on the body only: it is what the
-thrusters produce.
+implementation the arm joints are fixed by default (Eq. 16), so ``J`` is the
+square block of the body's six coordinates and ``u`` acts on the body only: it
+is what the thrusters produce.
+
+The whole-body case (``WholeBody``, the paper's future work) frees the arm:
+``J`` is 6 x (6 + n), ``u`` drives the thrusters and the arm motors, and the
+motions that leave the end-effector still (the null space of ``J``) are damped
+by ``u_null = -d B N xi_dot`` with the dynamically consistent projector
+``N = I - J_bar J``, which does not disturb the end-effector (see
+``fsmcore.dynamics``).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, field
 
 import numpy as np
 
+from fsmcore.dynamics import null_space_projector, task_inverse
 from fsmcore.geometry import Pose, Vector
 from fsmcore.interfaces import FreeFlyer
-from fsmcore.kinematics import (
-    paper_jacobian,
-    physical_force,
-    rpy_from_matrix,
-    task_map,
-    velocity_map,
-    wrap_angles,
-)
+from fsmcore.kinematics import physical_force, rpy_from_matrix, wrap_angles
+from fsmcore.paper_model import PaperModel
 
 
 def check_gain_matrix(matrix: object, name: str) -> Vector:
@@ -90,16 +93,12 @@ def critically_damped(stiffness: Vector, inertia: Vector, ratio: float = 1.0) ->
     return np.asarray(0.5 * (damping + damping.T))
 
 
-def operational_inertia(plant: FreeFlyer) -> Vector:
-    """``B_x = J^-T B J^-1`` of Eq. 15a with the arm fixed (Eq. 16), in the paper's coordinates."""
-    base_rpy = rpy_from_matrix(plant.base_pose().rotation)
-    ee_rpy = rpy_from_matrix(plant.ee_pose().rotation)
-    jacobian = paper_jacobian(plant.jacobian()[:, :6], base_rpy, ee_rpy)
-    velocity = velocity_map(base_rpy, 0)
-    inertia = velocity.T @ plant.mass_matrix()[:6, :6] @ velocity
-    jacobian_inv = np.linalg.inv(jacobian)
-    result = jacobian_inv.T @ inertia @ jacobian_inv
-    return np.asarray(0.5 * (result + result.T))
+def operational_inertia(plant: FreeFlyer, whole_body: bool = False) -> Vector:
+    """``B_x`` in the paper's coordinates: ``J^-T B J^-1`` of Eq. 15a with the arm fixed (Eq. 16).
+
+    With ``whole_body`` the arm joints count too and ``B_x = (J B^-1 J^T)^-1``.
+    """
+    return PaperModel(plant, whole_body).inertia
 
 
 @dataclass(frozen=True)
@@ -140,17 +139,45 @@ class ImpedanceState:
     velocity: Vector
     """``x_dot`` in the paper's coordinates (m/s, rad/s)."""
     generalized_force: Vector
-    """``u`` on the body's ``[p_b, phi_b]`` coordinates."""
+    """``u`` on the body's ``[p_b, phi_b]`` coordinates, then (whole body) the arm joints'."""
     wrench: Vector
-    """The same as a physical force and world-frame torque on the body."""
+    """Its body part as a physical force and world-frame torque on the body."""
+    arm_torques: Vector = field(default_factory=lambda: np.zeros(0))
+    """Its arm part (N m), proximal first: empty with the arm fixed."""
+
+
+@dataclass(frozen=True)
+class WholeBody:
+    """Impedance control with the arm joints free: the paper's future work.
+
+    Attributes:
+        null_space_damping: rate ``d`` (1/s) at which motions that leave the
+            end-effector still die out, ``u_null = -d B N xi_dot``.
+    """
+
+    null_space_damping: float = 4.0
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.null_space_damping) and self.null_space_damping > 0.0):
+            raise ValueError(
+                f"null-space damping must be a positive finite rate (1/s), got {self.null_space_damping!r}"
+            )
 
 
 class ImpedanceController:
-    """Eq. 13 about a fixed end-effector set-point."""
+    """Eq. 13 about a fixed end-effector set-point.
 
-    def __init__(self, gains: ImpedanceGains, setpoint: Pose) -> None:
+    Args:
+        gains: ``k_D`` and ``k_B``.
+        setpoint: ``x_d``.
+        whole_body: None for the paper's fixed arm; otherwise the arm joints are
+            driven too and the null space is damped as it says. The arm must be free.
+    """
+
+    def __init__(self, gains: ImpedanceGains, setpoint: Pose, whole_body: WholeBody | None = None) -> None:
         self.gains = gains
         self.setpoint = setpoint
+        self.whole_body = whole_body
         self._setpoint_rpy = rpy_from_matrix(setpoint.rotation)
 
     def error(self, ee_pose: Pose) -> Vector:
@@ -162,17 +189,21 @@ class ImpedanceController:
             )
         )
 
+    def _null_space_force(self, model: PaperModel, damping: float) -> Vector:
+        mass, jacobian = model.mass, model.jacobian
+        projector = null_space_projector(jacobian, task_inverse(jacobian, mass, model.inertia))
+        return np.asarray(-damping * (mass @ (projector @ model.velocity)))
+
     def evaluate(self, plant: FreeFlyer) -> ImpedanceState:
         """Evaluate the law on the plant's current state.
 
         Raises:
             fsmcore.kinematics.RpySingularityError: at pitch = +-90 deg of the body or end-effector.
         """
-        ee = plant.ee_pose()
-        base_rpy = rpy_from_matrix(plant.base_pose().rotation)
-        ee_rpy = rpy_from_matrix(ee.rotation)
-        jacobian = paper_jacobian(plant.jacobian()[:, :6], base_rpy, ee_rpy)
-        velocity = task_map(ee_rpy) @ plant.ee_twist().as_vector()
-        error = self.error(ee)
-        force = jacobian.T @ (self.gains.stiffness @ error - self.gains.damping @ velocity)
-        return ImpedanceState(error, velocity, force, physical_force(force, base_rpy))
+        model = PaperModel(plant, self.whole_body is not None)
+        velocity = model.task_velocity
+        error = self.error(plant.ee_pose())
+        force = model.jacobian.T @ (self.gains.stiffness @ error - self.gains.damping @ velocity)
+        if self.whole_body is not None:
+            force = force + self._null_space_force(model, self.whole_body.null_space_damping)
+        return ImpedanceState(error, velocity, force, physical_force(force[:6], model.base_rpy), force[6:])
