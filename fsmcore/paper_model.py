@@ -41,7 +41,7 @@ class PaperModel:
     @cached_property
     def size(self) -> int:
         """Number of generalised coordinates used: 6, or 6 + n in the whole-body case."""
-        return int(self._plant.jacobian().shape[1]) if self.whole_body else 6
+        return 6 + len(self._plant.arm_joint_positions()) if self.whole_body else 6
 
     @cached_property
     def physical_jacobian(self) -> Vector:

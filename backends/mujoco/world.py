@@ -104,11 +104,25 @@ class MujocoFreeFlyer(FreeFlyer):
     def _body_rotation(self) -> Vector:
         return self._data.xmat[self._body].reshape(3, 3)
 
-    def _to_paper_velocity(self) -> Vector:
-        """``T`` with ``qvel[dofs] = T v``: MuJoCo's free joint turns in the body frame."""
-        transform = np.eye(len(self._dofs))
-        transform[3:6, 3:6] = self._body_rotation().T
-        return transform
+    def _to_world_rates(self, rows: Vector) -> Vector:
+        """Rows of the free joint's body-frame angular velocity re-expressed in the world frame (a copy).
+
+        ``qvel[dofs] = P v`` with ``P`` the identity but for ``R^T`` on the
+        rotation: the forces and rows of ``P^T (...)`` turn by ``R``.
+        """
+        result = np.array(rows, dtype=float)
+        result[3:6] = self._body_rotation() @ result[3:6]
+        return result
+
+    def _cached(self, key: str, compute: Callable[[], Vector]) -> Vector:
+        """A reading of this physics step, computed once and read-only."""
+
+        def frozen() -> Vector:
+            value = compute()
+            value.flags.writeable = False
+            return value
+
+        return self._readings.get_or(key, frozen)
 
     @override
     def base_pose(self) -> Pose:
@@ -138,25 +152,31 @@ class MujocoFreeFlyer(FreeFlyer):
     def arm_joint_positions(self) -> Vector:
         return self._data.qpos[self._arm_qpos].copy()
 
-    @override
-    def jacobian(self) -> Vector:
+    def _jacobian(self) -> Vector:
         mujoco.mj_jacSite(self._model, self._data, self._jacp, self._jacr, self._site)
         jac = np.vstack((self._jacp[:, self._dofs], self._jacr[:, self._dofs]))
-        return jac @ self._to_paper_velocity()
+        return self._to_world_rates(jac.T).T
+
+    @override
+    def jacobian(self) -> Vector:
+        return self._cached("jacobian", self._jacobian)
+
+    def _mass_matrix(self) -> Vector:
+        mujoco.mj_fullM(self._model, self._data, self._mass)
+        rows = self._to_world_rates(self._mass[np.ix_(self._dofs, self._dofs)])
+        return self._to_world_rates(rows.T).T
 
     @override
     def mass_matrix(self) -> Vector:
-        mujoco.mj_fullM(self._model, self._data, self._mass)
-        transform = self._to_paper_velocity()
-        return transform.T @ self._mass[np.ix_(self._dofs, self._dofs)] @ transform
+        return self._cached("mass_matrix", self._mass_matrix)
 
     @override
     def bias_forces(self) -> Vector:
-        return self._to_paper_velocity().T @ self._data.qfrc_bias[self._dofs]
+        return self._cached("bias_forces", lambda: self._to_world_rates(self._data.qfrc_bias[self._dofs]))
 
     @override
     def generalized_velocity(self) -> Vector:
-        return np.linalg.solve(self._to_paper_velocity(), self._data.qvel[self._dofs])
+        return self._cached("velocity", lambda: self._to_world_rates(self._data.qvel[self._dofs]))
 
     @override
     def apply_base_wrench(self, force: Vector, torque: Vector) -> None:

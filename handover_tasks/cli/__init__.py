@@ -1,7 +1,8 @@
-"""The ``handover`` command: run handovers, list what exists, draw state diagrams.
+"""The ``handover`` command: run handovers, list what exists, draw state diagrams, validate the impedance.
 
 Exit codes: 0 the command did what was asked (for ``run``: the handover
-succeeded); 1 a handover ran but did not succeed; 2 bad input, with one line on
+succeeded; for ``validate-impedance``: every acceptance bound held); 1 a
+handover or validation ran but did not succeed; 2 bad input, with one line on
 standard error naming what is wrong and what would be right.
 """
 
@@ -12,10 +13,10 @@ import sys
 from collections.abc import Sequence
 from typing import NoReturn
 
-from handover_tasks.cli import diagram, listing, run
+from handover_tasks.cli import diagram, listing, run, validate_impedance
 from handover_tasks.cli.common import EXIT_BAD_INPUT, InputError
 
-COMMANDS = (run, listing, diagram)
+COMMANDS = (run, listing, diagram, validate_impedance)
 """Each module adds one sub-command through ``add_parser(subparsers)``."""
 
 

@@ -33,6 +33,14 @@ def positive_float(text: str) -> float:
     return value
 
 
+def nonzero_float(text: str) -> float:
+    """A finite number other than zero (its sign may carry a direction)."""
+    value = _number(text, "a finite non-zero number")
+    if value == 0.0:
+        raise argparse.ArgumentTypeError(f"must be a finite non-zero number, got {text!r}")
+    return value
+
+
 def fraction(text: str) -> float:
     """A finite number strictly between 0 and 1."""
     value = _number(text, "a number between 0 and 1")

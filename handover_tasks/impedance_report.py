@@ -1,0 +1,110 @@
+"""Write an impedance validation to disk: ``validation.json``, one CSV per behavior, ``fig2.png``."""
+
+from __future__ import annotations
+
+import json
+import re
+from collections.abc import Sequence
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+
+from handover_tasks.impedance_metrics import BehaviorMetrics, stiffness_ratio
+from handover_tasks.impedance_validation import AXES, LEAD_TIME, ValidationRecord
+from handover_tasks.validation_figure import save_validation_figure
+
+X_DDOT_METHOD = "forward difference of the recorded x_dot over one physics step"
+
+
+def describe(record: ValidationRecord) -> str:
+    """One line naming the experiment: backend, push, arm, thrusters, control rate."""
+    setup = record.setup
+    unit = "N" if setup.axis_index < 3 else "N m"
+    arm = "whole body (arm free)" if setup.whole_body else "arm fixed (Eq. 16)"
+    thrusters = "thrusters saturated at Astrobee's limits" if setup.realistic else "thrusters unsaturated"
+    return (
+        f"impedance validation · {setup.backend} · {setup.force:g} {unit} on {setup.axis} for {setup.duration:g} s · "
+        f"{arm} · {thrusters} · control {setup.control_rate:g} Hz"
+    )
+
+
+def summary(records: Sequence[ValidationRecord], metrics: Sequence[BehaviorMetrics]) -> dict[str, object]:
+    """Everything ``validation.json`` holds."""
+    setup = records[0].setup
+    behaviors: dict[str, object] = {}
+    for record, behavior in zip(records, metrics, strict=True):
+        behaviors[record.setup.behavior.name] = {
+            "gains": {"stiffness": record.gains.stiffness.tolist(), "damping": record.gains.damping.tolist()},
+            "axes": {name: asdict(axis) for name, axis in behavior.axes.items()},
+            "nrmse_at_ticks": behavior.nrmse_at_ticks,
+            "checks": behavior.checks(),
+            "instability": record.instability,
+        }
+    passed = all(all(behavior.checks().values()) for behavior in metrics)
+    result: dict[str, object] = {
+        "experiment": {
+            "description": describe(records[0]),
+            "backend": setup.backend,
+            "axis": setup.axis,
+            "force": setup.force,
+            "duration_s": setup.duration,
+            "lead_s": LEAD_TIME,
+            "record_s": round(float(records[0].time[-1]), 6),
+            "whole_body": setup.whole_body,
+            "null_space_damping_per_s": setup.null_space.null_space_damping if setup.whole_body else None,
+            "realistic": setup.realistic,
+            "control_rate_hz": setup.control_rate,
+            "physics_step_s": records[0].timestep,
+            "x_ddot": X_DDOT_METHOD,
+        },
+        "behaviors": behaviors,
+    }
+    names = [record.setup.behavior.name for record in records]
+    if {"rigid", "compliant"} <= set(names):
+        ratio = stiffness_ratio(metrics[names.index("rigid")], metrics[names.index("compliant")])
+        result["stiffness_ratio"] = ratio
+        passed = passed and bool(ratio["within_5_percent"])
+    result["passed"] = passed
+    return result
+
+
+def _columns() -> list[str]:
+    groups = ("x_tilde", "x_tilde_predicted", "x_dot", "x_ddot", "f_ext")
+    thrust = [f"thrust_{name}" for name in ("fx", "fy", "fz", "tx", "ty", "tz")]
+    return ["t", "at_tick", *(f"{group}_{axis}" for group in groups for axis in AXES), *thrust]
+
+
+def write_series(record: ValidationRecord, path: Path) -> Path:
+    """The record's time series, one row per physics step, as CSV."""
+    arm = [f"arm_q{index + 1}" for index in range(record.arm_angles.shape[1])]
+    table = np.column_stack(
+        (
+            record.time,
+            record.at_ticks.astype(float),
+            record.error,
+            record.predicted,
+            record.velocity,
+            record.acceleration,
+            record.force,
+            record.wrench,
+            record.arm_angles,
+        )
+    )
+    np.savetxt(path, table, delimiter=",", fmt="%.9g", header=",".join([*_columns(), *arm]), comments="")
+    return path
+
+
+def _compact(text: str) -> str:
+    """JSON with every innermost list of numbers on one line (gain matrices read row by row)."""
+    return re.sub(r"\[\s+([^\[\]{}\"]+?)\s+\]", lambda match: "[" + " ".join(match.group(1).split()) + "]", text)
+
+
+def write_report(records: Sequence[ValidationRecord], metrics: Sequence[BehaviorMetrics], folder: Path) -> list[Path]:
+    """Write ``validation.json``, ``BEHAVIOR.csv`` for each behavior and ``fig2.png``; return the paths."""
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = [folder / "validation.json"]
+    paths[0].write_text(_compact(json.dumps(summary(records, metrics), indent=2)) + "\n")
+    paths += [write_series(record, folder / f"{record.setup.behavior.name}.csv") for record in records]
+    paths.append(save_validation_figure(records, metrics, describe(records[0]), folder / "fig2.png"))
+    return paths
