@@ -100,11 +100,18 @@ def _compact(text: str) -> str:
     return re.sub(r"\[\s+([^\[\]{}\"]+?)\s+\]", lambda match: "[" + " ".join(match.group(1).split()) + "]", text)
 
 
-def write_report(records: Sequence[ValidationRecord], metrics: Sequence[BehaviorMetrics], folder: Path) -> list[Path]:
-    """Write ``validation.json``, ``BEHAVIOR.csv`` for each behavior and ``fig2.png``; return the paths."""
+def write_report(
+    records: Sequence[ValidationRecord], metrics: Sequence[BehaviorMetrics], folder: Path, figure: Path | None = None
+) -> list[Path]:
+    """Write ``validation.json``, ``BEHAVIOR.csv`` for each behavior and the figure; return the paths.
+
+    The figure goes to ``figure`` when given, else to ``folder/fig2.png``.
+    """
     folder.mkdir(parents=True, exist_ok=True)
+    figure = figure or folder / "fig2.png"
+    figure.parent.mkdir(parents=True, exist_ok=True)
     paths = [folder / "validation.json"]
     paths[0].write_text(_compact(json.dumps(summary(records, metrics), indent=2)) + "\n")
     paths += [write_series(record, folder / f"{record.setup.behavior.name}.csv") for record in records]
-    paths.append(save_validation_figure(records, metrics, describe(records[0]), folder / "fig2.png"))
+    paths.append(save_validation_figure(records, metrics, describe(records[0]), figure))
     return paths

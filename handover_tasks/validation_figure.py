@@ -97,5 +97,5 @@ def save_validation_figure(
     records: Sequence[ValidationRecord], metrics: Sequence[BehaviorMetrics], title: str, path: Path
 ) -> Path:
     """Draw the figure and write it as PNG."""
-    validation_figure(records, metrics, title).savefig(path, dpi=110)
+    validation_figure(records, metrics, title).savefig(path, dpi=100)
     return path

@@ -60,13 +60,19 @@ def nonnegative_int(text: str) -> int:
     return value
 
 
-def one_of(kind: str, value: str, valid: Iterable[str]) -> str:
+def one_of(kind: str, value: str, valid: Iterable[str], plural: str | None = None) -> str:
     """``value`` if it is one of ``valid``.
+
+    Args:
+        kind: what the value names, for the message.
+        value: what the user gave.
+        valid: the accepted values.
+        plural: ``kind`` in the plural, when adding "s" would be wrong.
 
     Raises:
         InputError: naming the value and listing the valid ones.
     """
     names = sorted(valid)
     if value not in names:
-        raise InputError(f"unknown {kind} {value!r}; valid {kind}s: {', '.join(names)}")
+        raise InputError(f"unknown {kind} {value!r}; valid {plural or kind + 's'}: {', '.join(names)}")
     return value

@@ -4,7 +4,7 @@ The robot holds its end-effector under impedance control (rigid, compliant or
 both); a force pushes the end-effector for ``--duration`` seconds, then stops.
 The command compares the simulated error with the one Eq. 17 predicts, prints
 the numbers and writes ``validation.json``, one CSV per behavior and
-``fig2.png``. Exit 0 when every acceptance bound holds (nrmse <= 0.05, steady
+``fig2.png`` (or the ``--figure`` path). Exit 0 when every acceptance bound holds (nrmse <= 0.05, steady
 displacement within 2 % of f / k_D, the error back within 1 % of its peak, the
 stiffness ratio within 5 %), 1 when the experiment ran but one does not.
 """
@@ -42,6 +42,7 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         "--duration", type=positive_float, default=8.0, help="seconds the push lasts; watched as long after (default 8)"
     )
     parser.add_argument("--out", type=Path, help="output folder (default runs/validate-impedance-AXIS[-MODE])")
+    parser.add_argument("--figure", type=Path, help="write the figure here instead of OUT/fig2.png")
     parser.add_argument("--whole-body", action="store_true", help="free the arm: whole-body impedance control")
     parser.add_argument(
         "--realistic", action="store_true", help="saturate the thrusters at Astrobee's limits (0.849/0.406/0.486 N)"
@@ -58,7 +59,7 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
 def _setups(arguments: argparse.Namespace) -> list[ValidationSetup]:
     backend = one_of("backend", arguments.backend, registered_backends())
     behavior = one_of("behavior", arguments.behavior, [*BEHAVIORS, BOTH])
-    axis = one_of("axis", arguments.axis, AXES)
+    axis = one_of("axis", arguments.axis, AXES, plural="axes")
     names = ["rigid", "compliant"] if behavior == BOTH else [behavior]
     setups = [
         ValidationSetup(
@@ -124,6 +125,6 @@ def handle(arguments: argparse.Namespace) -> int:
             f"rigid/compliant displacement {ratio['measured']:.4f}, stiffness ratio {ratio['expected']:.4f} "
             f"({ratio['relative_difference'] * 100:+.2f} %)"
         )
-    paths = write_report(records, metrics, arguments.out or default_folder(arguments))
+    paths = write_report(records, metrics, arguments.out or default_folder(arguments), arguments.figure)
     print("wrote " + ", ".join(str(path) for path in paths))
     return EXIT_SUCCESS if result["passed"] else EXIT_NOT_SUCCESS

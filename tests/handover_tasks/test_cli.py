@@ -9,6 +9,7 @@ import pytest
 
 from handover_tasks.cli import main
 from handover_tasks.cli.diagram import write_all
+from tests.handover_tasks.cli_helpers import bad_input_error
 
 PROJECT = Path(__file__).resolve().parents[2]
 
@@ -80,15 +81,7 @@ def test_a_handover_that_does_not_succeed_exits_one(tmp_path: Path) -> None:
 def test_bad_input_exits_two_with_one_line(
     arguments: list[str], message: str, capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:
-    code: int | str | None
-    try:
-        code = main(["run", *arguments, "--out", str(tmp_path)])
-    except SystemExit as exited:
-        code = exited.code
-    assert code == 2
-    error = capsys.readouterr().err
-    assert len(error.strip().splitlines()) == 1
-    assert message in error
+    assert message in bad_input_error(["run", *arguments, "--out", str(tmp_path)], capsys)
     assert not (tmp_path / "summary.json").exists()
 
 

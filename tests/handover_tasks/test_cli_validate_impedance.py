@@ -9,6 +9,7 @@ import pytest
 
 from handover_tasks.cli import main
 from handover_tasks.impedance_validation import AXES
+from tests.handover_tasks.cli_helpers import bad_input_error
 
 
 def test_a_short_rigid_validation_writes_json_csv_and_figure(
@@ -38,18 +39,22 @@ def test_a_short_rigid_validation_writes_json_csv_and_figure(
 
 
 def test_a_saturated_push_runs_but_exits_one(tmp_path: Path) -> None:
-    code = main(["validate-impedance", "--behavior", "rigid", "--duration", "1", "--realistic", "--out", str(tmp_path)])
+    figure = tmp_path / "figures" / "realistic.png"
+    arguments = ["--behavior", "rigid", "--duration", "1", "--realistic", "--figure", str(figure)]
+    code = main(["validate-impedance", *arguments, "--out", str(tmp_path)])
     assert code == 1
     summary = json.loads((tmp_path / "validation.json").read_text())
     assert summary["experiment"]["realistic"] is True
     assert summary["passed"] is False
+    assert figure.exists()
+    assert not (tmp_path / "fig2.png").exists()
 
 
 @pytest.mark.parametrize(
     ("arguments", "message"),
     [
         (["--behavior", "floppy"], "unknown behavior 'floppy'; valid behaviors: both, compliant, rigid"),
-        (["--axis", "w"], "unknown axis 'w'; valid axiss"),
+        (["--axis", "w"], "unknown axis 'w'; valid axes: pitch, roll, x, y, yaw, z"),
         (["--backend", "havok"], "unknown backend 'havok'; valid backends: mujoco"),
         (["--force", "0"], "argument --force: must be a finite non-zero number, got '0'"),
         (["--force", "inf"], "argument --force: must be a finite non-zero number, got 'inf'"),
@@ -60,13 +65,5 @@ def test_a_saturated_push_runs_but_exits_one(tmp_path: Path) -> None:
 def test_bad_input_exits_two_with_one_line(
     arguments: list[str], message: str, capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:
-    code: int | str | None
-    try:
-        code = main(["validate-impedance", *arguments, "--out", str(tmp_path)])
-    except SystemExit as exited:
-        code = exited.code
-    assert code == 2
-    error = capsys.readouterr().err
-    assert len(error.strip().splitlines()) == 1
-    assert message in error
+    assert message in bad_input_error(["validate-impedance", *arguments, "--out", str(tmp_path)], capsys)
     assert not (tmp_path / "validation.json").exists()
