@@ -29,19 +29,27 @@ def describe(record: ValidationRecord) -> str:
     )
 
 
-def summary(records: Sequence[ValidationRecord], metrics: Sequence[BehaviorMetrics]) -> dict[str, object]:
-    """Everything ``validation.json`` holds."""
+def _behavior_summary(record: ValidationRecord, metrics: BehaviorMetrics | None) -> dict[str, object]:
+    gains = {"stiffness": record.gains.stiffness.tolist(), "damping": record.gains.damping.tolist()}
+    if metrics is None:
+        return {"gains": gains, "axes": None, "checks": {"physics_stable": False}, "instability": record.instability}
+    return {
+        "gains": gains,
+        "axes": {name: asdict(axis) for name, axis in metrics.axes.items()},
+        "nrmse_at_ticks": metrics.nrmse_at_ticks,
+        "checks": metrics.checks(),
+        "instability": None,
+    }
+
+
+def summary(records: Sequence[ValidationRecord], metrics: Sequence[BehaviorMetrics | None]) -> dict[str, object]:
+    """Everything ``validation.json`` holds; a behavior whose physics went unstable has no metrics (None)."""
     setup = records[0].setup
-    behaviors: dict[str, object] = {}
-    for record, behavior in zip(records, metrics, strict=True):
-        behaviors[record.setup.behavior.name] = {
-            "gains": {"stiffness": record.gains.stiffness.tolist(), "damping": record.gains.damping.tolist()},
-            "axes": {name: asdict(axis) for name, axis in behavior.axes.items()},
-            "nrmse_at_ticks": behavior.nrmse_at_ticks,
-            "checks": behavior.checks(),
-            "instability": record.instability,
-        }
-    passed = all(all(behavior.checks().values()) for behavior in metrics)
+    behaviors = {
+        record.setup.behavior.name: _behavior_summary(record, behavior)
+        for record, behavior in zip(records, metrics, strict=True)
+    }
+    passed = all(behavior is not None and all(behavior.checks().values()) for behavior in metrics)
     result: dict[str, object] = {
         "experiment": {
             "description": describe(records[0]),
@@ -50,7 +58,7 @@ def summary(records: Sequence[ValidationRecord], metrics: Sequence[BehaviorMetri
             "force": setup.force,
             "duration_s": setup.duration,
             "lead_s": LEAD_TIME,
-            "record_s": round(float(records[0].time[-1]), 6),
+            "record_s": LEAD_TIME + 2 * setup.duration,
             "whole_body": setup.whole_body,
             "null_space_damping_per_s": setup.null_space.null_space_damping if setup.whole_body else None,
             "realistic": setup.realistic,
@@ -60,9 +68,10 @@ def summary(records: Sequence[ValidationRecord], metrics: Sequence[BehaviorMetri
         },
         "behaviors": behaviors,
     }
-    names = [record.setup.behavior.name for record in records]
-    if {"rigid", "compliant"} <= set(names):
-        ratio = stiffness_ratio(metrics[names.index("rigid")], metrics[names.index("compliant")])
+    by_name = {record.setup.behavior.name: behavior for record, behavior in zip(records, metrics, strict=True)}
+    rigid, compliant = by_name.get("rigid"), by_name.get("compliant")
+    if rigid is not None and compliant is not None:
+        ratio = stiffness_ratio(rigid, compliant)
         result["stiffness_ratio"] = ratio
         passed = passed and bool(ratio["within_5_percent"])
     result["passed"] = passed
@@ -101,17 +110,24 @@ def _compact(text: str) -> str:
 
 
 def write_report(
-    records: Sequence[ValidationRecord], metrics: Sequence[BehaviorMetrics], folder: Path, figure: Path | None = None
+    records: Sequence[ValidationRecord],
+    metrics: Sequence[BehaviorMetrics | None],
+    folder: Path,
+    figure: Path | None = None,
 ) -> list[Path]:
     """Write ``validation.json``, ``BEHAVIOR.csv`` for each behavior and the figure; return the paths.
 
-    The figure goes to ``figure`` when given, else to ``folder/fig2.png``.
+    The figure goes to ``figure`` when given, else to ``folder/fig2.png``; it
+    shows the behaviors whose physics stayed stable, and is not drawn if none did.
     """
     folder.mkdir(parents=True, exist_ok=True)
-    figure = figure or folder / "fig2.png"
-    figure.parent.mkdir(parents=True, exist_ok=True)
     paths = [folder / "validation.json"]
     paths[0].write_text(_compact(json.dumps(summary(records, metrics), indent=2)) + "\n")
     paths += [write_series(record, folder / f"{record.setup.behavior.name}.csv") for record in records]
-    paths.append(save_validation_figure(records, metrics, describe(records[0]), figure))
+    stable = [(record, behavior) for record, behavior in zip(records, metrics, strict=True) if behavior is not None]
+    if stable:
+        figure = figure or folder / "fig2.png"
+        figure.parent.mkdir(parents=True, exist_ok=True)
+        shown, numbers = zip(*stable, strict=True)
+        paths.append(save_validation_figure(shown, numbers, describe(records[0]), figure))
     return paths

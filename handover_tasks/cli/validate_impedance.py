@@ -107,7 +107,7 @@ def handle(arguments: argparse.Namespace) -> int:
         records = [run_validation(setup) for setup in setups]
     except BackendError as error:
         raise InputError(str(error)) from None
-    metrics = [behavior_metrics(record) for record in records]
+    metrics = [None if record.instability is not None else behavior_metrics(record) for record in records]
     unit = "mm" if setups[0].axis_index < 3 else "rad"
     print(describe(records[0]))
     print(
@@ -115,9 +115,11 @@ def handle(arguments: argparse.Namespace) -> int:
         f"{'error':>10} {'settle (s)':>10} {'coupling':>10}"
     )
     for record, behavior in zip(records, metrics, strict=True):
-        print(format_metrics(record.setup.behavior.name, behavior))
-        if record.instability is not None:
-            print(f"  the physics stopped early: {record.instability}")
+        name = record.setup.behavior.name
+        if behavior is None:
+            print(f"{name:<10} the physics went unstable, no numbers: {record.instability}")
+        else:
+            print(format_metrics(name, behavior))
     result = summary(records, metrics)
     ratio = result.get("stiffness_ratio")
     if isinstance(ratio, dict):

@@ -160,3 +160,19 @@ def test_continuous_impedance_control_closes_the_loop_of_eq_14(world: World, who
     # soft lock of a fixed arm, jolted by the push. After that, Eq. 14 holds to 1 % of the push.
     settled = round(0.03 / world.timestep)
     assert np.abs(residuals[settled:]).max() < 0.01 * np.abs(push).max()
+
+
+def test_the_robot_frees_the_arm_for_whole_body_impedance_and_locks_it_after(world: World) -> None:
+    robot = Robot(world.robot)
+    robot.impedance_on(RIGID.gains(operational_inertia(world.robot, whole_body=True)), whole_body=WholeBody())
+    world.robot.apply_ee_disturbance(np.array([0.0, 3.0, 0.0]), np.zeros(3))
+    for _ in range(60):
+        robot.tick(world.time)
+        world.step(16)
+    swung = world.robot.arm_joint_positions()
+    assert np.abs(swung).max() > 0.005
+    robot.impedance_off()
+    for _ in range(60):
+        robot.tick(world.time)
+        world.step(16)
+    assert np.abs(world.robot.arm_joint_positions() - swung).max() < 1e-3

@@ -50,6 +50,19 @@ def test_a_saturated_push_runs_but_exits_one(tmp_path: Path) -> None:
     assert not (tmp_path / "fig2.png").exists()
 
 
+def test_a_push_that_blows_up_the_physics_ends_with_the_reason(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    code = main(["validate-impedance", "--force", "1e6", "--out", str(tmp_path)])
+    assert code == 1
+    assert "the physics went unstable, no numbers: a joint moves faster than" in capsys.readouterr().out
+    summary = json.loads((tmp_path / "validation.json").read_text())
+    assert summary["behaviors"]["rigid"]["checks"] == {"physics_stable": False}
+    assert summary["passed"] is False
+    assert "stiffness_ratio" not in summary
+    assert not (tmp_path / "fig2.png").exists()
+
+
 @pytest.mark.parametrize(
     ("arguments", "message"),
     [
