@@ -32,7 +32,7 @@ def describe(record: ValidationRecord) -> str:
 def _behavior_summary(record: ValidationRecord, metrics: BehaviorMetrics | None) -> dict[str, object]:
     gains = {"stiffness": record.gains.stiffness.tolist(), "damping": record.gains.damping.tolist()}
     if metrics is None:
-        return {"gains": gains, "axes": None, "checks": {"physics_stable": False}, "instability": record.instability}
+        return {"gains": gains, "axes": None, "checks": {"record_complete": False}, "instability": record.instability}
     return {
         "gains": gains,
         "axes": {name: asdict(axis) for name, axis in metrics.axes.items()},
@@ -43,7 +43,7 @@ def _behavior_summary(record: ValidationRecord, metrics: BehaviorMetrics | None)
 
 
 def summary(records: Sequence[ValidationRecord], metrics: Sequence[BehaviorMetrics | None]) -> dict[str, object]:
-    """Everything ``validation.json`` holds; a behavior whose physics went unstable has no metrics (None)."""
+    """Everything ``validation.json`` holds; a behavior whose record stopped early has no metrics (None)."""
     setup = records[0].setup
     behaviors = {
         record.setup.behavior.name: _behavior_summary(record, behavior)
@@ -118,7 +118,7 @@ def write_report(
     """Write ``validation.json``, ``BEHAVIOR.csv`` for each behavior and the figure; return the paths.
 
     The figure goes to ``figure`` when given, else to ``folder/fig2.png``; it
-    shows the behaviors whose physics stayed stable, and is not drawn if none did.
+    shows the behaviors recorded to the end, and is not drawn if none was.
     """
     folder.mkdir(parents=True, exist_ok=True)
     paths = [folder / "validation.json"]

@@ -36,7 +36,7 @@ from fsmcore.controllers.impedance import ImpedanceBehavior, ImpedanceGains, Who
 from fsmcore.controllers.impedance_model import predicted_error
 from fsmcore.geometry import Pose, Vector
 from fsmcore.interfaces import World
-from fsmcore.kinematics import task_force
+from fsmcore.kinematics import RpySingularityError, task_force
 from fsmcore.paper_model import PaperModel
 from fsmcore.registry import make_world
 from fsmcore.robot import Robot, ThrusterLimits
@@ -149,7 +149,8 @@ class ValidationRecord:
         wrench: the body wrench applied (force, world-frame torque), after any saturation.
         arm_angles: the arm joint angles (rad).
         at_ticks: True where the law was evaluated at that sample (booleans).
-        instability: why the physics stopped early, or None.
+        instability: why the record stopped early (the physics went unstable, or the
+            end-effector or body reached the roll-pitch-yaw singularity), or None.
     """
 
     setup: ValidationSetup
@@ -212,10 +213,14 @@ def _record(world: World, setup: ValidationSetup) -> ValidationRecord:
         force, torque = (push_force, push_torque) if pushing else (np.zeros(3), np.zeros(3))
         plant.apply_ee_disturbance(force, torque)
         tick = step % steps_per_tick == 0
-        if tick:
-            robot.tick(world.time)
-        model = PaperModel(plant, setup.whole_body)
-        space = model.operational_space
+        try:
+            if tick:
+                robot.tick(world.time)
+            model = PaperModel(plant, setup.whole_body)
+            space = model.operational_space
+        except RpySingularityError as error:
+            instability = f"at t={world.time:.3f} s: {error}"
+            break
         times.append(world.time)
         ticks.append(tick)
         rows["error"].append(controller.error(plant.ee_pose()))

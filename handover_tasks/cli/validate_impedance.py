@@ -117,7 +117,7 @@ def handle(arguments: argparse.Namespace) -> int:
     for record, behavior in zip(records, metrics, strict=True):
         name = record.setup.behavior.name
         if behavior is None:
-            print(f"{name:<10} the physics went unstable, no numbers: {record.instability}")
+            print(f"{name:<10} the record stopped early, no numbers: {record.instability}")
         else:
             print(format_metrics(name, behavior))
     result = summary(records, metrics)

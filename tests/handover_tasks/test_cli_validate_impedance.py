@@ -55,12 +55,22 @@ def test_a_push_that_blows_up_the_physics_ends_with_the_reason(
 ) -> None:
     code = main(["validate-impedance", "--force", "1e6", "--out", str(tmp_path)])
     assert code == 1
-    assert "the physics went unstable, no numbers: a joint moves faster than" in capsys.readouterr().out
+    assert "the record stopped early, no numbers: a joint moves faster than" in capsys.readouterr().out
     summary = json.loads((tmp_path / "validation.json").read_text())
-    assert summary["behaviors"]["rigid"]["checks"] == {"physics_stable": False}
+    assert summary["behaviors"]["rigid"]["checks"] == {"record_complete": False}
     assert summary["passed"] is False
     assert "stiffness_ratio" not in summary
     assert not (tmp_path / "fig2.png").exists()
+
+
+def test_a_push_through_the_rpy_singularity_ends_with_the_reason(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    arguments = ["--axis", "pitch", "--force", "40", "--behavior", "rigid", "--duration", "2"]
+    assert main(["validate-impedance", *arguments, "--out", str(tmp_path)]) == 1
+    assert "no numbers: at t=" in capsys.readouterr().out
+    summary = json.loads((tmp_path / "validation.json").read_text())
+    assert "within 1 deg of +-90 deg" in summary["behaviors"]["rigid"]["instability"]
 
 
 @pytest.mark.parametrize(
