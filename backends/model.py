@@ -49,6 +49,10 @@ _CHAIN_MASS = 0.01
 _CHAIN_INERTIA = 1e-5
 _PAD_CLEARANCE = 0.005
 """Pads start this far (m) in front of their palm face."""
+_PAD_OVERTRAVEL = 0.001
+"""A pad's joint range reaches this far (m) beyond its drive's stroke, so that a pad driven fully
+closed or open rests on its servo, not on its joint limit (Bullet's limits correct positions and
+kick the robot when a resting pad brushes them)."""
 
 
 class JointKind(enum.Enum):
@@ -213,6 +217,18 @@ def _shape_inertial(shape: Shape) -> Inertial:
     return capsule_inertial(shape.size[0], shape.size[1], shape.mass, shape.position)
 
 
+def _with_rotor(inertial: Inertial, axis: int, rotor: float) -> Inertial:
+    """The link's inertial with its joint's gearmotor rotor lumped in, as a thin disc on the joint axis.
+
+    PyBullet has no joint armature, so the reflected rotor inertia is carried by
+    the link the joint turns, in both engines: ``rotor`` about the joint axis,
+    half of it about the two others.
+    """
+    diagonal = [value + 0.5 * rotor for value in inertial.diagonal]
+    diagonal[axis] += 0.5 * rotor
+    return Inertial(inertial.mass, (diagonal[0], diagonal[1], diagonal[2]), inertial.center)
+
+
 def _chain_inertial() -> Inertial:
     return Inertial(_CHAIN_MASS, (_CHAIN_INERTIA,) * 3)
 
@@ -246,7 +262,8 @@ def _pads(
             friction,
             mass,
         )
-        joint = Joint(name, JointKind.SLIDE, (0.0, side, 0.0), (0.0, travel), damping=0.5)
+        limits = (-_PAD_OVERTRAVEL, travel + _PAD_OVERTRAVEL)
+        joint = Joint(name, JointKind.SLIDE, (0.0, side, 0.0), limits, damping=0.5)
         links.append(Link(name, Pose.of((origin, 0.0, 0.0)), _shape_inertial(shape), joint, (shape,)))
     return links[0], links[1]
 
@@ -284,7 +301,7 @@ def _robot(spec: SceneSpec) -> Link:
     distal = Link(
         "distal",
         Pose.of((robot.proximal_length, 0.0, 0.0)),
-        _shape_inertial(distal_shape),
+        _with_rotor(_shape_inertial(distal_shape), 2, robot.joint_rotor_inertia),
         Joint(ARM_JOINTS[1], JointKind.HINGE, (0.0, 0.0, 1.0), robot.pan_range),
         (distal_shape,),
         children=(gripper,),
@@ -300,7 +317,7 @@ def _robot(spec: SceneSpec) -> Link:
     proximal = Link(
         "proximal",
         Pose.of(robot.arm_mount),
-        _shape_inertial(proximal_shape),
+        _with_rotor(_shape_inertial(proximal_shape), 1, robot.joint_rotor_inertia),
         Joint(ARM_JOINTS[0], JointKind.HINGE, (0.0, 1.0, 0.0), robot.tilt_range),
         (proximal_shape,),
         children=(distal,),

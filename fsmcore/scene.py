@@ -94,6 +94,11 @@ class FreeFlyerSpec:
     """Distal ("pan", about the arm's z axis) joint range (rad)."""
     arm_joint_speed: float = 0.12
     """Astrobee's arm joint speed limit (rad/s)."""
+    joint_rotor_inertia: float = 0.01
+    """Inertia (kg m^2) of each arm joint's gearmotor rotor as the joint feels it (rotor inertia times
+    the gear ratio squared, typical of small high-ratio servos). Without it the light arm's joints
+    (5e-4 kg m^2 about pan) are far too quick for whole-body control at 62.5 Hz: a lateral push
+    throws the free arm against its limits."""
     gripper: GripperSpec = field(default_factory=GripperSpec)
 
     def __post_init__(self) -> None:

@@ -2,7 +2,9 @@
 
 Nothing physical is decided here: links become bodies with explicit inertials,
 shapes become geoms, servos become position actuators, finger drives
-integrated-velocity actuators, locked arm joints joint equalities. MuJoCo-only
+integrated-velocity actuators, locked arm joints joint equalities (switched
+off for whole-body control, when torque motors on the same joints drive the
+arm). MuJoCo-only
 choices are the solver settings, the softness of contacts, of the locks and of
 the grasp welds, and the looks (lights, the flashlight's disc).
 
@@ -19,6 +21,8 @@ import numpy as np
 from backends.model import FLASHLIGHT, OBJECT, RANGE_SITE, JointKind, Link, Model
 
 ARM_LOCKS = {"tilt": "lock_tilt", "pan": "lock_pan"}
+ARM_MOTORS = {"tilt": "tilt_motor", "pan": "pan_motor"}
+"""Torque motors on the arm joints, used when the locks are off (whole-body control)."""
 GRASP_WELDS = {"robot": "grasp_robot", "human": "grasp_hand"}
 RANGE_SENSOR = RANGE_SITE
 
@@ -119,6 +123,8 @@ def _actuators(root: ET.Element, model: Model) -> None:
             kv=servo.kv,
             forcerange=(-servo.limit, servo.limit),
         )
+    for joint in model.locked:
+        _sub(actuators, "motor", name=ARM_MOTORS[joint], joint=joint, gear=(1.0,))
 
 
 def _equalities(root: ET.Element, model: Model) -> None:

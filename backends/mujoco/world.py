@@ -20,7 +20,16 @@ from typing_extensions import override
 from backends import model as names
 from backends.grasping import Grasps
 from backends.mujoco import mjcf
-from fsmcore.geometry import Pose, Twist, Vector, cross, mat_to_quat, norm, quat_to_mat
+from fsmcore.geometry import (
+    Pose,
+    Twist,
+    Vector,
+    as_vector,
+    cross,
+    mat_to_quat,
+    norm,
+    quat_to_mat,
+)
 from fsmcore.interfaces import FreeFlyer, Gripper, Hand, HandCommand, Holder, World
 from fsmcore.scene import SceneSpec
 
@@ -88,15 +97,33 @@ class MujocoFreeFlyer(FreeFlyer):
         self._signal = 0.0
         self._gripper = _name_id(model, mujoco.mjtObj.mjOBJ_BODY, names.GRIPPER)
         self._disturbance: tuple[Vector, Vector] | None = None
+        self._locks = [_name_id(model, mujoco.mjtObj.mjOBJ_EQUALITY, mjcf.ARM_LOCKS[name]) for name in names.ARM_JOINTS]
+        self._arm_motors = [
+            _name_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, mjcf.ARM_MOTORS[name]) for name in names.ARM_JOINTS
+        ]
 
     def _body_rotation(self) -> Vector:
         return self._data.xmat[self._body].reshape(3, 3)
 
-    def _to_paper_velocity(self) -> Vector:
-        """``T`` with ``qvel[dofs] = T v``: MuJoCo's free joint turns in the body frame."""
-        transform = np.eye(len(self._dofs))
-        transform[3:6, 3:6] = self._body_rotation().T
-        return transform
+    def _to_world_rates(self, rows: Vector) -> Vector:
+        """Rows of the free joint's body-frame angular velocity re-expressed in the world frame (a copy).
+
+        ``qvel[dofs] = P v`` with ``P`` the identity but for ``R^T`` on the
+        rotation: the forces and rows of ``P^T (...)`` turn by ``R``.
+        """
+        result = np.array(rows, dtype=float)
+        result[3:6] = self._body_rotation() @ result[3:6]
+        return result
+
+    def _cached(self, key: str, compute: Callable[[], Vector]) -> Vector:
+        """A reading of this physics step, computed once and read-only."""
+
+        def frozen() -> Vector:
+            value = compute()
+            value.flags.writeable = False
+            return value
+
+        return self._readings.get_or(key, frozen)
 
     @override
     def base_pose(self) -> Pose:
@@ -126,25 +153,31 @@ class MujocoFreeFlyer(FreeFlyer):
     def arm_joint_positions(self) -> Vector:
         return self._data.qpos[self._arm_qpos].copy()
 
-    @override
-    def jacobian(self) -> Vector:
+    def _jacobian(self) -> Vector:
         mujoco.mj_jacSite(self._model, self._data, self._jacp, self._jacr, self._site)
         jac = np.vstack((self._jacp[:, self._dofs], self._jacr[:, self._dofs]))
-        return jac @ self._to_paper_velocity()
+        return self._to_world_rates(jac.T).T
+
+    @override
+    def jacobian(self) -> Vector:
+        return self._cached("jacobian", self._jacobian)
+
+    def _mass_matrix(self) -> Vector:
+        mujoco.mj_fullM(self._model, self._data, self._mass)
+        rows = self._to_world_rates(self._mass[np.ix_(self._dofs, self._dofs)])
+        return self._to_world_rates(rows.T).T
 
     @override
     def mass_matrix(self) -> Vector:
-        mujoco.mj_fullM(self._model, self._data, self._mass)
-        transform = self._to_paper_velocity()
-        return transform.T @ self._mass[np.ix_(self._dofs, self._dofs)] @ transform
+        return self._cached("mass_matrix", self._mass_matrix)
 
     @override
     def bias_forces(self) -> Vector:
-        return self._to_paper_velocity().T @ self._data.qfrc_bias[self._dofs]
+        return self._cached("bias_forces", lambda: self._to_world_rates(self._data.qfrc_bias[self._dofs]))
 
     @override
     def generalized_velocity(self) -> Vector:
-        return np.linalg.solve(self._to_paper_velocity(), self._data.qvel[self._dofs])
+        return self._cached("velocity", lambda: self._to_world_rates(self._data.qvel[self._dofs]))
 
     @override
     def apply_base_wrench(self, force: Vector, torque: Vector) -> None:
@@ -168,6 +201,24 @@ class MujocoFreeFlyer(FreeFlyer):
         applied = self._data.xfrc_applied[self._gripper]
         applied[:3] = force
         applied[3:] = torque + cross(arm, force)
+
+    @override
+    def set_arm_locked(self, locked: bool) -> None:
+        """Switch the joint equalities that hold the arm; locking re-targets them to the angles of now.
+
+        ``mj_step1`` has already built this step's constraint rows: it runs again
+        (positions and velocities are unchanged) so that the change holds from this step.
+        """
+        for lock, address in zip(self._locks, self._arm_qpos, strict=True):
+            if locked:
+                # A one-joint equality holds q - qpos0 at its first polynomial coefficient.
+                self._model.eq_data[lock, 0] = self._data.qpos[address] - self._model.qpos0[address]
+            self._data.eq_active[lock] = int(locked)
+        mujoco.mj_step1(self._model, self._data)
+
+    @override
+    def apply_arm_torques(self, torques: Vector) -> None:
+        self._data.ctrl[self._arm_motors] = as_vector(torques, len(self._arm_motors), "arm torques")
 
     @override
     def set_signal(self, level: float) -> None:

@@ -31,29 +31,55 @@ class ServoBank:
     """
 
     def __init__(
-        self, body: Body, servos: Sequence[Servo | FingerDrive], inertia: Sequence[float], timestep: float
+        self,
+        body: Body,
+        servos: Sequence[Servo | FingerDrive],
+        inertia: Sequence[float],
+        timestep: float,
+        implicit_stiffness: bool = False,
     ) -> None:
-        """Servos on ``body``'s joints, ``inertia`` the joints' own inertia (the mass matrix's diagonal)."""
+        """Servos on ``body``'s joints.
+
+        Args:
+            body: the multibody.
+            servos: the model's servos (joint, gains, force limit).
+            inertia: each joint's inertia, the diagonal of the mass matrix.
+            timestep: the physics step (s).
+            implicit_stiffness: take the stiffness implicitly too, for stiff servos (locks)
+                that an explicit spring would make ring: ``f = (kp (e - q_dot dt) - kv q_dot)
+                / (1 + (kv dt + kp dt^2) / m)``.
+        """
         self._body = body
         self._joints = [body.joints[servo.joint] for servo in servos]
+        lookahead = timestep if implicit_stiffness else 0.0
         self._gains = [
-            (servo.kp, servo.kv, servo.limit, 1.0 + servo.kv * timestep / mass)
+            (
+                servo.kp,
+                servo.kv,
+                servo.limit,
+                1.0 + (servo.kv * timestep + servo.kp * timestep * lookahead) / mass,
+                lookahead,
+            )
             for servo, mass in zip(servos, inertia, strict=True)
         ]
         self.targets = [0.0] * len(servos)
         self.forces = [0.0] * len(servos)
 
-    def apply(self) -> None:
-        """Compute and set the torques of the next physics step."""
+    def compute(self) -> list[float]:
+        """The force or torque of each servo for the next physics step, from the joints' state now."""
         states = pb.getJointStates(self._body.id, self._joints, physicsClientId=self._body.client)
         forces = []
-        for (kp, kv, limit, implicit), target, state in zip(self._gains, self.targets, states, strict=True):
-            force = (kp * (target - state[0]) - kv * state[1]) / implicit
+        for (kp, kv, limit, implicit, lookahead), target, state in zip(self._gains, self.targets, states, strict=True):
+            force = (kp * (target - state[0] - lookahead * state[1]) - kv * state[1]) / implicit
             forces.append(min(max(force, -limit), limit))
-        pb.setJointMotorControlArray(
-            self._body.id, self._joints, pb.TORQUE_CONTROL, forces=forces, physicsClientId=self._body.client
-        )
         self.forces = forces
+        return forces
+
+    def apply(self) -> None:
+        """Compute and set the torques of the next physics step."""
+        pb.setJointMotorControlArray(
+            self._body.id, self._joints, pb.TORQUE_CONTROL, forces=self.compute(), physicsClientId=self._body.client
+        )
 
 
 class FingerBank(ServoBank):

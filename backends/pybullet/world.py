@@ -29,10 +29,10 @@ from typing_extensions import override
 
 from backends import model as names
 from backends.grasping import GRASPERS, Grasps
-from backends.model import Model, build_model
+from backends.model import Model, Servo, build_model
 from backends.pybullet.bodies import load, wxyz, xyzw
 from backends.pybullet.servos import FingerBank, ServoBank
-from fsmcore.geometry import Pose, Twist, Vector, cross, norm, quat_to_mat
+from fsmcore.geometry import Pose, Twist, Vector, as_vector, cross, norm, quat_to_mat
 from fsmcore.interfaces import FreeFlyer, Gripper, Hand, HandCommand, Holder, World
 from fsmcore.scene import SceneSpec
 
@@ -42,8 +42,17 @@ _UNSTABLE_SPEED = 50.0
 """Any body or joint faster than this (m/s or rad/s) means the simulation has blown up."""
 _TOUCH_DISTANCE = 5e-4
 """Contact points closer than this (m) count as touching; PyBullet also reports nearby ones."""
+_LOCK_FREQUENCY = 600.0
+"""Natural frequency (rad/s) of the critically damped servos that lock the arm joints.
+
+Bullet's joint motors would lock them too, but their position-level
+corrections move a joint without momentum, which breaks the closed loop of
+Eq. 14. Explicit stiffness rings at the 1 ms step above about 1000 rad/s;
+at 600 rad/s the lock yields about 1 mrad under the 1.5 N m a 5 N push puts
+on the tilt joint.
+"""
 _LOCK_TORQUE = 100.0
-"""Torque limit (N m) of the motors that hold the arm joints at their set-point."""
+"""Torque limit (N m) of the arm locks."""
 _MAX_GRASP_FORCE = 1000.0
 """Force limit (N) of a grasp constraint; the grasp latch breaks it far below this."""
 
@@ -63,14 +72,20 @@ class PybulletFreeFlyer(FreeFlyer):
         self._signal = 0.0
         self._disturbance: tuple[Vector, Vector] | None = None
         self.wrench = (np.zeros(3), np.zeros(3))
-        pb.setJointMotorControlArray(
-            body.id,
-            self._arm,
-            pb.POSITION_CONTROL,
-            targetPositions=[0.0] * len(self._arm),
-            forces=[_LOCK_TORQUE] * len(self._arm),
-            physicsClientId=self._client,
-        )
+        self._arm_torques = [0.0] * len(self._arm)
+        inertia = self._effective_inertia()
+        locks = [
+            Servo(name, mass * _LOCK_FREQUENCY**2, 2.0 * mass * _LOCK_FREQUENCY, _LOCK_TORQUE)
+            for name, mass in zip(names.ARM_JOINTS, inertia, strict=True)
+        ]
+        self._lock = ServoBank(body, locks, inertia, world.spec.timestep)
+        self._arm_locked = False
+        self.set_arm_locked(True)
+
+    def _effective_inertia(self) -> list[float]:
+        """Each arm joint's inertia as the floating robot feels it: ``1 / (B^-1)_jj``."""
+        inverse = np.linalg.inv(self.mass_matrix())
+        return [1.0 / float(inverse[index, index]) for index in range(6, 6 + len(self._arm))]
 
     def _rotation(self) -> Vector:
         return quat_to_mat(self.base_pose().quaternion)
@@ -185,6 +200,10 @@ class PybulletFreeFlyer(FreeFlyer):
         force, torque = self.wrench
         pb.applyExternalForce(body, -1, force.tolist(), position, pb.WORLD_FRAME, physicsClientId=client)
         pb.applyExternalTorque(body, -1, torque.tolist(), pb.WORLD_FRAME, physicsClientId=client)
+        torques = self._arm_torques
+        if self._arm_locked:
+            torques = [torque + lock for torque, lock in zip(torques, self._lock.compute(), strict=True)]
+        pb.setJointMotorControlArray(body, self._arm, pb.TORQUE_CONTROL, forces=torques, physicsClientId=client)
         if self._disturbance is not None:
             push, twist = self._disturbance
             point = self.ee_pose().position
@@ -192,6 +211,17 @@ class PybulletFreeFlyer(FreeFlyer):
                 body, self._gripper, push.tolist(), point.tolist(), pb.WORLD_FRAME, physicsClientId=client
             )
             pb.applyExternalTorque(body, self._gripper, twist.tolist(), pb.WORLD_FRAME, physicsClientId=client)
+
+    @override
+    def set_arm_locked(self, locked: bool) -> None:
+        """Lock the arm joints at their angles of now with stiff servos, or free them."""
+        if locked:
+            self._lock.targets = [position for position, _ in self._body.joint_states(self._arm)]
+        self._arm_locked = locked
+
+    @override
+    def apply_arm_torques(self, torques: Vector) -> None:
+        self._arm_torques = as_vector(torques, len(self._arm), "arm torques").tolist()
 
     @override
     def set_signal(self, level: float) -> None:
