@@ -29,7 +29,7 @@ from typing_extensions import override
 
 from backends import model as names
 from backends.grasping import GRASPERS, Grasps
-from backends.model import Model, Servo, build_model
+from backends.model import Model, build_model
 from backends.pybullet.bodies import load, wxyz, xyzw
 from backends.pybullet.servos import FingerBank, ServoBank
 from fsmcore.geometry import Pose, Twist, Vector, as_vector, cross, norm, quat_to_mat
@@ -42,17 +42,8 @@ _UNSTABLE_SPEED = 50.0
 """Any body or joint faster than this (m/s or rad/s) means the simulation has blown up."""
 _TOUCH_DISTANCE = 5e-4
 """Contact points closer than this (m) count as touching; PyBullet also reports nearby ones."""
-_LOCK_FREQUENCY = 600.0
-"""Natural frequency (rad/s) of the critically damped servos that lock the arm joints.
-
-Bullet's joint motors would lock them too, but their position-level
-corrections move a joint without momentum, which breaks the closed loop of
-Eq. 14. Explicit stiffness rings at the 1 ms step above about 1000 rad/s;
-at 600 rad/s the lock yields about 1 mrad under the 1.5 N m a 5 N push puts
-on the tilt joint.
-"""
 _LOCK_TORQUE = 100.0
-"""Torque limit (N m) of the arm locks."""
+"""Torque limit (N m) of the zero-velocity motors that lock the arm joints."""
 _MAX_GRASP_FORCE = 1000.0
 """Force limit (N) of a grasp constraint; the grasp latch breaks it far below this."""
 
@@ -73,19 +64,8 @@ class PybulletFreeFlyer(FreeFlyer):
         self._disturbance: tuple[Vector, Vector] | None = None
         self.wrench = (np.zeros(3), np.zeros(3))
         self._arm_torques = [0.0] * len(self._arm)
-        inertia = self._effective_inertia()
-        locks = [
-            Servo(name, mass * _LOCK_FREQUENCY**2, 2.0 * mass * _LOCK_FREQUENCY, _LOCK_TORQUE)
-            for name, mass in zip(names.ARM_JOINTS, inertia, strict=True)
-        ]
-        self._lock = ServoBank(body, locks, inertia, world.spec.timestep)
         self._arm_locked = False
         self.set_arm_locked(True)
-
-    def _effective_inertia(self) -> list[float]:
-        """Each arm joint's inertia as the floating robot feels it: ``1 / (B^-1)_jj``."""
-        inverse = np.linalg.inv(self.mass_matrix())
-        return [1.0 / float(inverse[index, index]) for index in range(6, 6 + len(self._arm))]
 
     def _rotation(self) -> Vector:
         return quat_to_mat(self.base_pose().quaternion)
@@ -200,10 +180,11 @@ class PybulletFreeFlyer(FreeFlyer):
         force, torque = self.wrench
         pb.applyExternalForce(body, -1, force.tolist(), position, pb.WORLD_FRAME, physicsClientId=client)
         pb.applyExternalTorque(body, -1, torque.tolist(), pb.WORLD_FRAME, physicsClientId=client)
-        torques = self._arm_torques
-        if self._arm_locked:
-            torques = [torque + lock for torque, lock in zip(torques, self._lock.compute(), strict=True)]
-        pb.setJointMotorControlArray(body, self._arm, pb.TORQUE_CONTROL, forces=torques, physicsClientId=client)
+        if not self._arm_locked:
+            # Locked, the joints' motors hold them and absorb any torque; a joint has one control mode.
+            pb.setJointMotorControlArray(
+                body, self._arm, pb.TORQUE_CONTROL, forces=self._arm_torques, physicsClientId=client
+            )
         if self._disturbance is not None:
             push, twist = self._disturbance
             point = self.ee_pose().position
@@ -214,9 +195,21 @@ class PybulletFreeFlyer(FreeFlyer):
 
     @override
     def set_arm_locked(self, locked: bool) -> None:
-        """Lock the arm joints at their angles of now with stiff servos, or free them."""
-        if locked:
-            self._lock.targets = [position for position, _ in self._body.joint_states(self._arm)]
+        """Hold the arm joints still with zero-velocity motors, or switch the motors off.
+
+        A velocity motor is a velocity constraint with a force limit: it locks a
+        joint where it is, rigidly. (A position motor would also pull the joint
+        back to a set-point, by position-level corrections that move it without
+        momentum, and Eq. 14 would no longer hold.)
+        """
+        pb.setJointMotorControlArray(
+            self._body.id,
+            self._arm,
+            pb.VELOCITY_CONTROL,
+            targetVelocities=[0.0] * len(self._arm),
+            forces=[_LOCK_TORQUE if locked else 0.0] * len(self._arm),
+            physicsClientId=self._client,
+        )
         self._arm_locked = locked
 
     @override

@@ -156,10 +156,10 @@ def test_continuous_impedance_control_closes_the_loop_of_eq_14(world: World, who
         for (velocity, space, error, ee_rpy), later in pairwise(samples)
     ]
     assert np.abs(samples[-1][2][:3]).max() > 0.005
-    # The first 150 ms ring with what the paper's model leaves out: the finger servos, and the
-    # stiff but not rigid lock of a fixed arm, jolted by the push. After that, Eq. 14 holds to 1 %
-    # of the push.
-    settled = round(0.15 / world.timestep)
+    # The first 100 ms ring with what the paper's model leaves out: the finger servos, and MuJoCo's
+    # stiff but soft lock of a fixed arm, jolted by the push. After that, Eq. 14 holds to 1 % of
+    # the push.
+    settled = round(0.1 / world.timestep)
     assert np.abs(residuals[settled:]).max() < 0.01 * np.abs(push).max()
 
 
