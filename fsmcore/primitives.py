@@ -7,16 +7,19 @@ parameters written in the declaration.
 
 Each primitive carries what a validator needs to know about it: whether it
 switches impedance control on or off, whether it belongs to the transfer (and
-so needs impedance control on), and whether it flies the robot (and so needs
-impedance control off). Users extend a copy of the catalog with their own
-functions through ``Catalog.action`` and ``Catalog.guard``.
+so needs impedance control on), whether it flies the robot (and so needs
+impedance control off), the ranges its numeric parameters must lie in and
+which of its parameters name a task target. Users extend a copy of the catalog
+with their own functions through ``Catalog.action`` and ``Catalog.guard``
+(see ``docs/declaring.md``).
 """
 
 from __future__ import annotations
 
 import inspect
+import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import partial
 from typing import Any
 
@@ -41,6 +44,8 @@ class Primitive:
         switches_ic: True if it switches impedance control on, False if off, None otherwise.
         needs_ic: it is a transfer step and must run with impedance control on.
         moves_robot: it flies the robot and must run with impedance control off.
+        bounds: inclusive (low, high) range of numeric parameters, by parameter name.
+        target_params: parameters whose value names one of the task's targets.
     """
 
     name: str
@@ -50,6 +55,8 @@ class Primitive:
     switches_ic: bool | None = None
     needs_ic: bool = False
     moves_robot: bool = False
+    bounds: Mapping[str, tuple[float, float]] = field(default_factory=dict)
+    target_params: tuple[str, ...] = ()
 
 
 def _describe(name: str, function: Callable[..., Any], **tags: Any) -> Primitive:
@@ -80,24 +87,38 @@ class Catalog:
         switches_ic: bool | None = None,
         needs_ic: bool = False,
         moves_robot: bool = False,
+        bounds: Mapping[str, tuple[float, float]] | None = None,
+        target_params: tuple[str, ...] = (),
     ) -> Callable[[ActionFn], ActionFn]:
-        """Decorator: register ``function(episode, **params)`` as an action."""
+        """Decorator: register ``function(episode, **params)`` as an action (the tags are ``Primitive``'s)."""
 
         def register(function: ActionFn) -> ActionFn:
             key = name or function.__name__
             self.actions[key] = _describe(
-                key, function, switches_ic=switches_ic, needs_ic=needs_ic, moves_robot=moves_robot
+                key,
+                function,
+                switches_ic=switches_ic,
+                needs_ic=needs_ic,
+                moves_robot=moves_robot,
+                bounds=dict(bounds or {}),
+                target_params=target_params,
             )
             return function
 
         return register
 
-    def guard(self, name: str | None = None, *, needs_ic: bool = False) -> Callable[[GuardFn], GuardFn]:
-        """Decorator: register ``function(episode, **params) -> bool`` as a guard."""
+    def guard(
+        self,
+        name: str | None = None,
+        *,
+        needs_ic: bool = False,
+        bounds: Mapping[str, tuple[float, float]] | None = None,
+    ) -> Callable[[GuardFn], GuardFn]:
+        """Decorator: register ``function(episode, **params) -> bool`` as a guard (the tags are ``Primitive``'s)."""
 
         def register(function: GuardFn) -> GuardFn:
             key = name or function.__name__
-            self.guards[key] = _describe(key, function, needs_ic=needs_ic)
+            self.guards[key] = _describe(key, function, needs_ic=needs_ic, bounds=dict(bounds or {}))
             return function
 
         return register
@@ -155,16 +176,16 @@ def release(episode: Episode) -> None:
     episode.emit(Event.GRIPPER_OPEN)
 
 
-@CATALOG.action(moves_robot=True)
+@CATALOG.action(moves_robot=True, target_params=("target",))
 def move_to(episode: Episode, target: str) -> None:
     """Fly the end-effector to a named target of the task."""
     episode.robot.move_ee_through(episode.waypoints(target), episode.now)
     episode.emit(Event.MOVE, target)
 
 
-@CATALOG.action()
+@CATALOG.action(moves_robot=True)
 def hold(episode: Episode) -> None:
-    """Keep the robot where it is."""
+    """Keep the robot where it is (this leaves impedance control, so it must run with IC off)."""
     episode.robot.hold()
 
 
@@ -183,7 +204,7 @@ def impedance_off(episode: Episode) -> None:
     episode.emit(Event.IC_OFF)
 
 
-@CATALOG.action(needs_ic=True)
+@CATALOG.action(needs_ic=True, bounds={"level": (0.0, 1.0)})
 def signal(episode: Episode, level: float = 1.0) -> None:
     """Switch the flashlight on: the robot is ready for the person."""
     episode.robot.signal(level)
@@ -203,7 +224,7 @@ def always(episode: Episode) -> bool:
     return True
 
 
-@CATALOG.guard()
+@CATALOG.guard(bounds={"seconds": (0.0, math.inf)})
 def elapsed(episode: Episode, seconds: float) -> bool:
     """After a fixed time in the state."""
     return episode.time_in_state >= seconds

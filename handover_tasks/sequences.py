@@ -8,7 +8,10 @@ What the paper leaves open, and is chosen here: a robot waiting for the person
 gives up after ``wait_timeout`` seconds and retracts (still holding the object
 in robot-to-human); a failed grasp check is retried ``grasp_retries`` times,
 then the robot retracts; the flashlight goes off when the gripper re-opens
-after a failed grasp, so that signalling again is visible to the person.
+after a failed grasp, so that signalling again is visible to the person. Only
+robot-to-human has an ``aborted`` terminal (its grasp of the floating object
+can close on nothing); the others always retract to ``done``, and declare
+only the terminals they reach, as validation requires.
 """
 
 from __future__ import annotations
@@ -16,7 +19,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from fsmcore.declaration import Exit, Phase, Retry, Sequence, State, Timeout, call
+from fsmcore.declaration import Exit, Phase, Retry, Sequence, State, Terminal, Timeout, call
 from fsmcore.trace import Event
 
 
@@ -41,6 +44,10 @@ class SequenceOptions:
             raise ValueError(f"grasp_retries must be a whole number >= 0, got {self.grasp_retries!r}")
         if not (math.isfinite(self.retreat) and self.retreat > 0.0):
             raise ValueError(f"retreat must be a positive distance in metres, got {self.retreat!r}")
+
+
+FINISHED_ONLY = (Terminal("done"),)
+"""The terminals of a sequence that never gives up: every path retracts and ends in ``done``."""
 
 
 def _state(name: str, action: str | None, guard: str, then: str, description: str, **params: object) -> State:
@@ -179,6 +186,7 @@ def human_to_robot(options: SequenceOptions | None = None) -> Sequence:
     return Sequence(
         "human-to-robot",
         human_to_robot_phases(options or SequenceOptions()),
+        FINISHED_ONLY,
         description="the person hands the object to the robot, which checks its grasp",
     )
 
@@ -193,5 +201,6 @@ def collaborative(options: SequenceOptions | None = None) -> Sequence:
             Phase("receive", human_to_robot_phases(chosen, then=received), "human-to-robot"),
             Phase("give", robot_to_human_phases(chosen, fetch=False), "robot-to-human"),
         ),
+        FINISHED_ONLY,
         description="the person hands the object to the robot, and the robot hands it back",
     )
