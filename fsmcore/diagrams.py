@@ -1,35 +1,164 @@
-"""State diagrams of compiled sequences, drawn by the ``transitions`` library.
+"""State diagrams of compiled sequences: Mermaid and DOT text, and SVG or PNG through Graphviz.
 
-Both formats are text and need no system binary: Mermaid (``graph_engine =
+Both text formats need no system binary: Mermaid (``graph_engine =
 "mermaid"``) and Graphviz DOT (``graph_engine = "graphviz"``, through the
-``graphviz`` Python package; rendering DOT to an image needs Graphviz's ``dot``).
-The engine is always named explicitly, since the library otherwise falls back
-silently.
+``graphviz`` Python package). SVG and PNG are DOT rendered by Graphviz's
+``dot`` program (Debian package ``graphviz``); without it they raise
+``GraphvizNotInstalledError``. The engine is always named explicitly, since the
+library otherwise falls back silently.
+
+A diagram may show one state as active, as a snapshot of a running episode:
+DOT highlights it, nested or not, through the library. Mermaid cannot style a
+state inside a composite state (its classDefs apply only at the top level, and
+the library styles only top-level states), so the active leaf is also marked
+in its label, ``signal (active)``, with a ``class`` line for the renderers that
+do apply it. ``LiveDiagram`` rewrites a diagram file whenever the episode's
+state changes.
 """
 
 from __future__ import annotations
 
 import enum
+import shutil
+from pathlib import Path
 
+import graphviz
+
+from fsmcore.episode import Episode
 from fsmcore.machine import CompiledSequence
+
+ACTIVE_CLASS = "s_active"
+"""The Mermaid class the library defines for the active state."""
+
+
+class GraphvizNotInstalledError(RuntimeError):
+    """Rendering SVG or PNG needs Graphviz's ``dot`` program."""
 
 
 class DiagramFormat(enum.StrEnum):
-    """Text formats of a state diagram, with their file suffixes."""
+    """Formats of a state diagram, with their file suffixes."""
 
     MERMAID = "mermaid"
     DOT = "dot"
+    SVG = "svg"
+    PNG = "png"
 
     @property
     def suffix(self) -> str:
         """The file name suffix of the format."""
-        return ".mmd" if self is DiagramFormat.MERMAID else ".dot"
+        return ".mmd" if self is DiagramFormat.MERMAID else f".{self.value}"
+
+    @property
+    def rendered(self) -> bool:
+        """Made by Graphviz's ``dot`` program from the DOT text."""
+        return self in (DiagramFormat.SVG, DiagramFormat.PNG)
+
+    @staticmethod
+    def for_path(path: Path) -> DiagramFormat:
+        """The format a file name's suffix asks for.
+
+        Raises:
+            ValueError: naming the suffix and the valid ones.
+        """
+        for form in DiagramFormat:
+            if path.suffix == form.suffix:
+                return form
+        valid = ", ".join(form.suffix for form in DiagramFormat)
+        raise ValueError(f"cannot tell the diagram format of {str(path)!r}; use a file ending in {valid}")
 
 
-def diagram(sequence: CompiledSequence, form: DiagramFormat) -> str:
-    """The diagram of ``sequence`` as text, ending with a newline."""
+TEXT_FORMATS = (DiagramFormat.MERMAID, DiagramFormat.DOT)
+"""The formats ``diagrams/`` holds: plain text, the same on every machine."""
+
+
+def _check_active(sequence: CompiledSequence, active: str | None) -> None:
+    if active is not None and active not in sequence.states:
+        raise ValueError(f"unknown state {active!r}; the states are: {', '.join(sequence.states)}")
+
+
+def _mermaid(sequence: CompiledSequence, active: str | None) -> str:
+    text = str(sequence.graph_machine("mermaid").get_graph().draw(None))
+    if active is None:
+        return text
+    name = active.rpartition(".")[2]
+    lines = [
+        f'  state "{name} (active)" as {active}' if line.strip() == f'state "{name}" as {active}' else line
+        for line in text.rstrip("\n").splitlines()
+    ]
+    return "\n".join([*lines, f"  class {active} {ACTIVE_CLASS}"])
+
+
+def diagram(sequence: CompiledSequence, form: DiagramFormat, active: str | None = None) -> str:
+    """The diagram of ``sequence`` as text (Mermaid, DOT or SVG), ending with a newline.
+
+    Args:
+        sequence: what to draw.
+        form: the format; PNG is not text (see ``render``).
+        active: a leaf or terminal path to show as active (DOT shows the initial state when None).
+
+    Raises:
+        ValueError: ``active`` is not a state of the sequence, or ``form`` is PNG.
+        GraphvizNotInstalledError: SVG without Graphviz's ``dot``.
+    """
+    _check_active(sequence, active)
+    if form is DiagramFormat.PNG:
+        raise ValueError("PNG is not text; use render()")
     if form is DiagramFormat.MERMAID:
-        text = str(sequence.graph_machine("mermaid").get_graph().draw(None))
+        text = _mermaid(sequence, active)
+    elif form is DiagramFormat.DOT:
+        text = _dot(sequence, active)
     else:
-        text = str(sequence.graph_machine("graphviz").get_graph().source)
+        text = render(sequence, form, active).decode("utf-8")
     return text.rstrip("\n") + "\n"
+
+
+def _dot(sequence: CompiledSequence, active: str | None) -> str:
+    return str(sequence.graph_machine("graphviz", initial=active).get_graph().source)
+
+
+def render(sequence: CompiledSequence, form: DiagramFormat, active: str | None = None) -> bytes:
+    """The diagram of ``sequence`` in any format, as bytes (text formats in UTF-8).
+
+    Raises:
+        ValueError: ``active`` is not a state of the sequence.
+        GraphvizNotInstalledError: SVG or PNG without Graphviz's ``dot``.
+    """
+    _check_active(sequence, active)
+    if not form.rendered:
+        return diagram(sequence, form, active).encode("utf-8")
+    if shutil.which("dot") is None:
+        raise GraphvizNotInstalledError(
+            f"drawing {form.value.upper()} needs Graphviz's 'dot' program (Debian: apt-get install graphviz);"
+            " the mermaid and dot formats need nothing"
+        )
+    return bytes(graphviz.Source(_dot(sequence, active)).pipe(format=form.value))
+
+
+def write(sequence: CompiledSequence, path: Path, form: DiagramFormat | None = None, active: str | None = None) -> None:
+    """Write the diagram to ``path``, in ``form`` or the format its suffix names."""
+    chosen = form or DiagramFormat.for_path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_bytes(render(sequence, chosen, active))
+
+
+class LiveDiagram:
+    """A tick observer that redraws a diagram file, the active state highlighted, whenever the state changes.
+
+    Args:
+        sequence: the sequence the episode runs.
+        path: the file; its suffix picks the format (``.mmd``, ``.dot``, ``.svg``, ``.png``).
+    """
+
+    def __init__(self, sequence: CompiledSequence, path: Path) -> None:
+        self.sequence = sequence
+        self.path = path
+        self.form = DiagramFormat.for_path(path)
+        self.drawn: list[str] = []
+        """The states drawn so far, in order."""
+
+    def on_tick(self, episode: Episode) -> None:
+        """Redraw when ``episode.state`` differs from the last drawn; reads only the state."""
+        if self.drawn and self.drawn[-1] == episode.state:
+            return
+        write(self.sequence, self.path, self.form, episode.state)
+        self.drawn.append(episode.state)

@@ -162,10 +162,12 @@ class CompiledSequence:
         return _Machine(model=model, **self._config(hook))
 
     def graph_machine(
-        self, engine: Literal["mermaid", "graphviz"], model: object | None = None
+        self, engine: Literal["mermaid", "graphviz"], model: object | None = None, initial: str | None = None
     ) -> HierarchicalGraphMachine:
-        """A machine for drawing, with ``engine`` "mermaid" or "graphviz"."""
+        """A machine for drawing, with ``engine`` "mermaid" or "graphviz", in ``initial`` (a path) if given."""
         config = self._config(None)
+        if initial is not None:
+            config["initial"] = initial
         return _GraphMachine(
             model=model if model is not None else _DiagramModel(),
             title=self.sequence.name,

@@ -98,7 +98,8 @@ def _names(values: Collection[str]) -> str:
     return ", ".join(sorted(values)) or "none"
 
 
-def _did_you_mean(value: str, candidates: Collection[str]) -> str:
+def did_you_mean(value: str, candidates: Collection[str]) -> str:
+    """`` (did you mean 'x'?)`` with the closest of ``candidates``, or ``""`` when none is close."""
     close = difflib.get_close_matches(value, list(candidates), n=1, cutoff=0.6)
     return f" (did you mean {close[0]!r}?)" if close else ""
 
@@ -262,7 +263,7 @@ class _Checker:
             self.unknown_action = self.unknown_action or kind == "action"
             self.add(
                 subject,
-                f"unknown {kind} {use.name!r}{_did_you_mean(use.name, table)}; the catalog's {kind}s are:"
+                f"unknown {kind} {use.name!r}{did_you_mean(use.name, table)}; the catalog's {kind}s are:"
                 f" {_names(table)}",
                 key,
             )
@@ -279,7 +280,7 @@ class _Checker:
             if not isinstance(name, str) or name not in primitive.parameters:
                 self.add(
                     subject,
-                    f"{what} takes no parameter {name!r}{_did_you_mean(str(name), primitive.parameters)}; it accepts:"
+                    f"{what} takes no parameter {name!r}{did_you_mean(str(name), primitive.parameters)}; it accepts:"
                     f" {', '.join(primitive.parameters) or 'none'}",
                     key,
                 )
@@ -308,7 +309,7 @@ class _Checker:
         if self.targets is not None and name in primitive.target_params and value not in self.targets:
             self.add(
                 subject,
-                f"{what} flies to unknown target {value!r}{_did_you_mean(str(value), self.targets)}; the task's"
+                f"{what} flies to unknown target {value!r}{did_you_mean(str(value), self.targets)}; the task's"
                 f" targets: {_names(self.targets)}",
                 key,
             )
@@ -325,7 +326,7 @@ class _Checker:
             candidates = {*paths, *(name.rpartition(SEPARATOR)[2] for name in paths)}
             self.add(
                 _subject(path),
-                f"{role} leads to unknown state {target!r}{_did_you_mean(target, candidates)}; a target is a state,"
+                f"{role} leads to unknown state {target!r}{did_you_mean(target, candidates)}; a target is a state,"
                 " phase or terminal, looked up in the enclosing phases first, then from the top",
                 key,
             )

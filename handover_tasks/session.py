@@ -14,14 +14,16 @@ from pathlib import Path
 import numpy as np
 
 from fsmcore.controllers.impedance import ImpedanceBehavior
+from fsmcore.declaration import Sequence as SequenceDecl
 from fsmcore.episode import Episode, Thresholds
 from fsmcore.hand_source import HandSource
-from fsmcore.machine import CompiledSequence
+from fsmcore.primitives import CATALOG, Catalog
 from fsmcore.registry import make_world
 from fsmcore.robot import Robot
 from fsmcore.runner import EpisodeResult, EpisodeRunner, RunConfig, TickObserver
 from fsmcore.scene import SceneSpec
 from fsmcore.trace import Trace
+from fsmcore.validation import compile_checked
 from handover_tasks.behaviors import BEHAVIORS
 from handover_tasks.participants import PARTICIPANTS
 from handover_tasks.sequences import SequenceOptions
@@ -44,6 +46,9 @@ class HandoverRun:
         scene: the robot, object and hand (the task sets the layout).
         stiffness: overrides the behavior's ``k_D``: (linear N/m, angular N m/rad).
         damping_ratio: overrides the behavior's damping ratio.
+        sequence: replaces the task's sequence (a user's declaration); the task still gives the
+            layout, targets and success criterion.
+        catalog: where ``sequence``'s primitives come from.
     """
 
     task: str = "robot-to-human"
@@ -57,6 +62,12 @@ class HandoverRun:
     scene: SceneSpec = field(default_factory=SceneSpec)
     stiffness: tuple[float, float] | None = None
     damping_ratio: float | None = None
+    sequence: SequenceDecl | None = None
+    catalog: Catalog = CATALOG
+
+    def declaration(self) -> SequenceDecl:
+        """The sequence this run declares: the given one, or the task's with ``options``."""
+        return self.sequence if self.sequence is not None else TASKS[self.task].build(self.options)
 
     def impedance(self) -> ImpedanceBehavior:
         """The behavior with this run's overrides applied."""
@@ -77,6 +88,7 @@ class HandoverRun:
         """The run's identity, as ``summary.json`` starts."""
         return {
             "task": self.task,
+            "sequence": self.declaration().name,
             "backend": self.backend,
             "behavior": self.behavior,
             "participant": self.participant_name,
@@ -91,16 +103,20 @@ class HandoverRun:
 def run_handover(
     run: HandoverRun, hand_source: HandSource | None = None, observers: Sequence[TickObserver] = ()
 ) -> EpisodeResult:
-    """Build the scene in the chosen backend, run the task's sequence once and judge it.
+    """Validate the sequence, build the scene in the chosen backend, run the sequence once and judge it.
 
     Args:
         run: the choices.
         hand_source: drives the hand instead of ``run.participant`` (recordings, trackers).
         observers: see every control tick (viewers, video).
+
+    Raises:
+        SequenceError: the sequence does not validate; nothing has run.
     """
     task = TASKS[run.task]
     spec = run.scene.with_layout(task.layout(run.scene.object))
-    compiled = CompiledSequence(task.build(run.options))
+    task_targets = targets(HANDOVER_POSE, run.options.retreat)
+    compiled = compile_checked(run.declaration(), run.catalog, targets=task_targets.keys())
     world = make_world(run.backend, spec)
     try:
         robot = Robot(world.robot)
@@ -110,7 +126,7 @@ def run_handover(
             robot,
             run.impedance(),
             run.thresholds,
-            targets(HANDOVER_POSE, run.options.retreat),
+            task_targets,
             Trace(expected_rows),
         )
         runner = EpisodeRunner(

@@ -1,4 +1,4 @@
-"""The ``handover`` command: run handovers, list what exists, draw state diagrams.
+"""The ``handover`` command: run handovers, list what exists, draw, export and check sequences.
 
 Exit codes: 0 the command did what was asked (for ``run``: the handover
 succeeded); 1 a handover ran but did not succeed; 2 bad input, with one line on
@@ -12,10 +12,10 @@ import sys
 from collections.abc import Sequence
 from typing import NoReturn
 
-from handover_tasks.cli import diagram, listing, run
+from handover_tasks.cli import check, diagram, export, listing, run
 from handover_tasks.cli.common import EXIT_BAD_INPUT, InputError
 
-COMMANDS = (run, listing, diagram)
+COMMANDS = (run, listing, diagram, export, check)
 """Each module adds one sub-command through ``add_parser(subparsers)``."""
 
 

@@ -1,17 +1,22 @@
-"""``handover diagram``: the state diagram of a shipped task, as Mermaid or DOT text.
+"""``handover diagram``: the state diagram of a shipped task or a sequence file.
 
-``handover diagram --all DIR`` writes every shipped task in both formats; the
-project's ``diagrams/`` folder is made this way, and a test fails when it is stale.
+Mermaid and DOT are text and need nothing else; SVG and PNG need Graphviz's
+``dot`` program. ``--active STATE`` highlights one state, as a snapshot of a
+running episode would. ``handover diagram --all DIR`` writes every shipped
+task in Mermaid and DOT; the project's ``diagrams/`` folder is made this way,
+and a test fails when it is stale.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
-from fsmcore.diagrams import DiagramFormat, diagram
+from fsmcore.diagrams import TEXT_FORMATS, DiagramFormat, GraphvizNotInstalledError, render
 from fsmcore.machine import CompiledSequence
 from handover_tasks.cli.common import EXIT_SUCCESS, InputError, one_of
+from handover_tasks.sequence_files import load
 from handover_tasks.sequences import SequenceOptions
 from handover_tasks.tasks import TASKS
 
@@ -19,19 +24,23 @@ from handover_tasks.tasks import TASKS
 def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Register ``handover diagram``."""
     parser = subparsers.add_parser(
-        "diagram", help="print or write a task's state diagram", description=__doc__.splitlines()[0]
+        "diagram", help="print or write a sequence's state diagram", description=__doc__.splitlines()[0]
     )
     target = parser.add_mutually_exclusive_group(required=True)
     target.add_argument("--task", help="a shipped task (see 'handover list')")
-    target.add_argument("--all", type=Path, metavar="DIR", help="write every shipped task, both formats, into DIR")
-    parser.add_argument("--format", default="mermaid", help="mermaid (default) or dot")
+    target.add_argument("--sequence", type=Path, metavar="FILE", help="a sequence file (docs/declaring.md)")
+    target.add_argument("--all", type=Path, metavar="DIR", help="write every shipped task, mermaid and dot, into DIR")
+    parser.add_argument(
+        "--format", default="mermaid", help="mermaid (default), dot, svg or png (svg, png need Graphviz)"
+    )
+    parser.add_argument("--active", metavar="STATE", help="highlight this state (a full path, e.g. transfer.signal)")
     parser.add_argument("--out", type=Path, help="write to this file instead of standard output")
     parser.set_defaults(handler=handle)
 
 
-def task_diagram(task: str, form: DiagramFormat) -> str:
-    """The diagram of a shipped task with its default options."""
-    return diagram(CompiledSequence(TASKS[task].build(SequenceOptions())), form)
+def task_sequence(task: str) -> CompiledSequence:
+    """A shipped task's sequence with its default options."""
+    return CompiledSequence(TASKS[task].build(SequenceOptions()))
 
 
 def write_all(folder: Path) -> list[Path]:
@@ -39,11 +48,20 @@ def write_all(folder: Path) -> list[Path]:
     folder.mkdir(parents=True, exist_ok=True)
     paths = []
     for task in TASKS:
-        for form in DiagramFormat:
+        for form in TEXT_FORMATS:
             path = folder / f"{task}{form.suffix}"
-            path.write_text(task_diagram(task, form))
+            path.write_bytes(render(task_sequence(task), form))
             paths.append(path)
     return paths
+
+
+def _sequence(arguments: argparse.Namespace) -> CompiledSequence:
+    if arguments.sequence is not None:
+        try:
+            return load(arguments.sequence, need_task=False).document.compile()
+        except ValueError as error:
+            raise InputError(str(error)) from None
+    return task_sequence(one_of("task", arguments.task, TASKS))
 
 
 def handle(arguments: argparse.Namespace) -> int:
@@ -52,18 +70,23 @@ def handle(arguments: argparse.Namespace) -> int:
         for path in write_all(arguments.all):
             print(f"wrote {path}")
         return EXIT_SUCCESS
-    task = one_of("task", arguments.task, TASKS)
     try:
         form = DiagramFormat(arguments.format)
     except ValueError:
         raise InputError(
             f"unknown format {arguments.format!r}; valid formats: {', '.join(f.value for f in DiagramFormat)}"
         ) from None
-    text = task_diagram(task, form)
+    if form is DiagramFormat.PNG and arguments.out is None:
+        raise InputError("png is binary: write it to a file with --out FILE")
+    sequence = _sequence(arguments)
+    try:
+        drawn = render(sequence, form, arguments.active)
+    except (ValueError, GraphvizNotInstalledError) as error:
+        raise InputError(str(error)) from None
     if arguments.out is None:
-        print(text, end="")
+        sys.stdout.write(drawn.decode("utf-8"))
     else:
         arguments.out.parent.mkdir(parents=True, exist_ok=True)
-        arguments.out.write_text(text)
+        arguments.out.write_bytes(drawn)
         print(f"wrote {arguments.out}")
     return EXIT_SUCCESS

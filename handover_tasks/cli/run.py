@@ -1,14 +1,25 @@
-"""``handover run``: one handover, its timeline on the terminal, its summary and trace on disk."""
+"""``handover run``: one handover, its timeline on the terminal, its summary and trace on disk.
+
+``--sequence FILE`` runs a sequence file instead of the task's own sequence,
+with the scene, targets and success criterion of the file's ``task`` (or of
+``--task``); the file's thresholds and impedance apply unless an option
+overrides them. ``--live-diagram FILE`` redraws the state diagram, the active
+state highlighted, whenever the state changes.
+"""
 
 from __future__ import annotations
 
 import argparse
+import shutil
 from pathlib import Path
 
+from fsmcore.diagrams import DiagramFormat, LiveDiagram
 from fsmcore.episode import Thresholds
+from fsmcore.primitives import CATALOG
 from fsmcore.registry import BackendError, registered_backends
 from fsmcore.runner import EpisodeResult
 from fsmcore.trace import Trace
+from fsmcore.validation import compile_checked
 from handover_tasks.behaviors import BEHAVIORS
 from handover_tasks.cli.common import (
     EXIT_NOT_SUCCESS,
@@ -20,9 +31,12 @@ from handover_tasks.cli.common import (
     positive_float,
 )
 from handover_tasks.participants import PARTICIPANTS
+from handover_tasks.sequence_files import load
 from handover_tasks.sequences import SequenceOptions
 from handover_tasks.session import HandoverRun, run_handover, write_outputs
 from handover_tasks.tasks import TASKS
+
+DEFAULT_TASK = "robot-to-human"
 
 
 def stiffness_pair(text: str) -> tuple[float, float]:
@@ -41,7 +55,11 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     )
     defaults = Thresholds()
     parser.add_argument(
-        "--task", default="robot-to-human", help="robot-to-human (default), human-to-robot, collaborative"
+        "--task", help="robot-to-human (default), human-to-robot, collaborative; with --sequence, overrides its task"
+    )
+    parser.add_argument("--sequence", type=Path, metavar="FILE", help="run this sequence file (docs/declaring.md)")
+    parser.add_argument(
+        "--live-diagram", type=Path, metavar="FILE", help="redraw the state diagram here (.mmd .dot .svg .png)"
     )
     parser.add_argument("--backend", default="mujoco", help="physics backend (default mujoco); see 'handover list'")
     parser.add_argument("--behavior", default="rigid", help="rigid (default) or compliant")
@@ -51,46 +69,60 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     parser.add_argument(
         "--alpha",
         type=positive_float,
-        default=defaults.alpha,
         help=f"release speed threshold, m/s (default {defaults.alpha})",
     )
-    parser.add_argument(
-        "--beta", type=fraction, default=defaults.beta, help=f"grasp aperture threshold, 0..1 (default {defaults.beta})"
-    )
+    parser.add_argument("--beta", type=fraction, help=f"grasp aperture threshold, 0..1 (default {defaults.beta})")
     parser.add_argument("--stiffness", type=stiffness_pair, help="override k_D: LINEAR,ANGULAR (N/m, N m/rad)")
     parser.add_argument("--damping-ratio", type=positive_float, help="override the damping ratio (default 1)")
     parser.add_argument(
         "--wait-timeout",
         type=positive_float,
-        default=SequenceOptions().wait_timeout,
-        help="seconds the robot waits for the person (default 20)",
+        help="seconds the robot waits for the person (default 20; shipped tasks only)",
     )
     parser.add_argument(
-        "--retries",
-        type=nonnegative_int,
-        default=SequenceOptions().grasp_retries,
-        help="failed grasp checks retried (default 3)",
+        "--retries", type=nonnegative_int, help="failed grasp checks retried (default 3; shipped tasks only)"
     )
     parser.add_argument("--quiet", action="store_true", help="print only the outcome line")
     parser.set_defaults(handler=handle)
 
 
 def _choices(arguments: argparse.Namespace) -> HandoverRun:
-    task = one_of("task", arguments.task, TASKS)
+    loaded = (
+        load(arguments.sequence, arguments.task and one_of("task", arguments.task, TASKS))
+        if arguments.sequence
+        else None
+    )
+    task = one_of("task", (loaded.task if loaded else arguments.task) or DEFAULT_TASK, TASKS)
     backend = one_of("backend", arguments.backend, registered_backends())
     behavior = one_of("behavior", arguments.behavior, BEHAVIORS)
     participant = one_of("participant", arguments.participant or TASKS[task].default_participant, PARTICIPANTS)
+    if loaded and (arguments.wait_timeout is not None or arguments.retries is not None):
+        raise InputError("--wait-timeout and --retries apply to the shipped tasks; a sequence file declares its own")
+    given = {name: getattr(arguments, name) for name in ("alpha", "beta") if getattr(arguments, name) is not None}
+    defaults = SequenceOptions()
+    document = loaded.document if loaded else None
     return HandoverRun(
         task=task,
         backend=backend,
         behavior=behavior,
         participant=participant,
         seed=arguments.seed,
-        thresholds=Thresholds(alpha=arguments.alpha, beta=arguments.beta),
-        options=SequenceOptions(wait_timeout=arguments.wait_timeout, grasp_retries=arguments.retries),
-        stiffness=arguments.stiffness,
-        damping_ratio=arguments.damping_ratio,
+        thresholds=Thresholds(**{**(document.thresholds if document else {}), **given}),
+        options=SequenceOptions(
+            wait_timeout=arguments.wait_timeout or defaults.wait_timeout,
+            grasp_retries=defaults.grasp_retries if arguments.retries is None else arguments.retries,
+        ),
+        stiffness=arguments.stiffness or (document.stiffness if document else None),
+        damping_ratio=arguments.damping_ratio or (document.damping_ratio if document else None),
+        sequence=document.sequence if document else None,
+        catalog=document.catalog if document else CATALOG,
     )
+
+
+def _live_diagram(run: HandoverRun, path: Path) -> LiveDiagram:
+    if DiagramFormat.for_path(path).rendered and shutil.which("dot") is None:
+        raise InputError(f"--live-diagram {path} needs Graphviz's 'dot' program; write a .mmd or .dot file instead")
+    return LiveDiagram(compile_checked(run.declaration(), run.catalog), path)
 
 
 def format_timeline(trace: Trace) -> list[str]:
@@ -123,15 +155,17 @@ def handle(arguments: argparse.Namespace) -> int:
     """Run the handover; exit 0 on success, 1 otherwise."""
     try:
         run = _choices(arguments)
+        observers = [_live_diagram(run, arguments.live_diagram)] if arguments.live_diagram else []
     except ValueError as error:
         raise InputError(str(error)) from None
-    out = arguments.out or Path("runs") / f"{run.task}-{run.behavior}-{run.participant_name}-seed{run.seed}"
+    name = run.declaration().name
+    out = arguments.out or Path("runs") / f"{name}-{run.behavior}-{run.participant_name}-seed{run.seed}"
     try:
-        result = run_handover(run)
+        result = run_handover(run, observers=observers)
     except BackendError as error:
         raise InputError(str(error)) from None
     if not arguments.quiet:
-        print(f"{run.task} · {run.backend} · {run.behavior} · {run.participant_name} · seed {run.seed}")
+        print(f"{name} · {run.backend} · {run.behavior} · {run.participant_name} · seed {run.seed}")
         print("\n".join(format_timeline(result.trace)))
     print(format_outcome(result))
     paths = write_outputs(run, result, out)

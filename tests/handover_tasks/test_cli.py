@@ -108,8 +108,8 @@ def test_diagram_prints_the_task(form: str, capsys: pytest.CaptureFixture[str]) 
 
 
 def test_diagram_refuses_an_unknown_format(capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["diagram", "--task", "human-to-robot", "--format", "png"]) == 2
-    assert "unknown format 'png'; valid formats: mermaid, dot" in capsys.readouterr().err
+    assert main(["diagram", "--task", "human-to-robot", "--format", "jpeg"]) == 2
+    assert "unknown format 'jpeg'; valid formats: mermaid, dot, svg, png" in capsys.readouterr().err
 
 
 def test_shipped_diagrams_are_up_to_date(tmp_path: Path) -> None:

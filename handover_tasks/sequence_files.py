@@ -1,0 +1,87 @@
+"""Sequence files for the handover tasks: which task a file runs with, and every check before it runs.
+
+A file's ``task:`` key (or the ``--task`` option, which wins) picks the task
+whose scene layout, targets (``object``, ``handover``, ``retreat``), success
+criterion and default participant the file's sequence runs with; the
+sequence replaces the task's own. Loading checks the file, the task name and
+the declaration (``fsmcore.validation``, with the task's target names), and
+reports every problem at its line.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from fsmcore.declaration import Sequence
+from fsmcore.sequence_file import SequenceDocument, dumps, read_file
+from fsmcore.validation import Problem, SequenceError, did_you_mean
+from handover_tasks.sequences import SequenceOptions
+from handover_tasks.tasks import HANDOVER_POSE, TASKS, targets
+
+TARGET_NAMES = frozenset(targets(HANDOVER_POSE, SequenceOptions().retreat))
+"""The targets every task provides to ``move_to``."""
+
+
+@dataclass(frozen=True)
+class TaskSequence:
+    """A checked sequence file and the task it runs with (None when none was named, e.g. for a diagram)."""
+
+    document: SequenceDocument
+    task: str | None
+
+    @property
+    def sequence(self) -> Sequence:
+        """The file's declaration."""
+        return self.document.sequence
+
+
+def load(path: Path, task: str | None = None, *, need_task: bool = True) -> TaskSequence:
+    """Read and check a sequence file.
+
+    Args:
+        path: the file.
+        task: overrides the file's ``task``.
+        need_task: a missing task is a problem (running needs one; drawing does not).
+
+    Raises:
+        SequenceError: listing every problem, each with the file and line.
+    """
+    document = read_file(path)
+    chosen = task or document.task
+    problems: list[Problem] = []
+    if chosen is None and need_task:
+        problems.append(
+            Problem(
+                "the file",
+                f"names no task; add 'task: NAME' or pass --task (tasks: {', '.join(TASKS)})",
+                file=document.file,
+                line=1,
+            )
+        )
+    elif chosen is not None and chosen not in TASKS:
+        line = document.line("task") if task is None else None
+        problems.append(
+            Problem(
+                "'task'",
+                f"unknown task {chosen!r}{did_you_mean(chosen, TASKS)}; valid tasks: {', '.join(TASKS)}",
+                file=document.file,
+                line=line,
+            )
+        )
+    problems.extend(document.problems(TARGET_NAMES))
+    if problems:
+        raise SequenceError(document.file, problems)
+    return TaskSequence(document, chosen)
+
+
+HEADER = (
+    "# {task}: the shipped sequence, exported by 'handover export --task {task}'.\n"
+    "# Copy it to start a sequence of your own; docs/declaring.md describes every key.\n"
+)
+
+
+def export(task: str, options: SequenceOptions | None = None) -> str:
+    """The shipped sequence of ``task`` in the file format, with the task named so that it runs as it is."""
+    sequence = TASKS[task].build(options or SequenceOptions())
+    return dumps(SequenceDocument(sequence, task=task), HEADER.format(task=task))

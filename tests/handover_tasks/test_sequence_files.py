@@ -1,0 +1,165 @@
+"""Sequence files through the ``handover`` command: run, draw, check and export them."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+
+from fsmcore.machine import CompiledSequence
+from handover_tasks.cli import main
+from handover_tasks.cli.export import write_all
+from handover_tasks.sequence_files import load
+from handover_tasks.sequences import SequenceOptions
+from handover_tasks.tasks import TASKS
+
+PROJECT = Path(__file__).resolve().parents[2]
+SHIPPED = PROJECT / "sequences"
+needs_dot = pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz's 'dot' program is not installed")
+
+
+def exit_code(arguments: list[str]) -> int | str | None:
+    try:
+        return main(arguments)
+    except SystemExit as exited:
+        return exited.code
+
+
+def one_error_line(capsys: pytest.CaptureFixture[str]) -> str:
+    error = capsys.readouterr().err.strip().splitlines()
+    assert len(error) == 1, error
+    return error[0]
+
+
+def test_shipped_sequence_files_are_up_to_date(tmp_path: Path) -> None:
+    for path in write_all(tmp_path):
+        shipped = SHIPPED / path.name
+        assert shipped.exists(), f"{shipped} is missing: run 'handover export --all sequences'"
+        assert shipped.read_text() == path.read_text(), f"{shipped} is stale: run 'handover export --all sequences'"
+
+
+@pytest.mark.parametrize("task", list(TASKS))
+def test_a_shipped_sequence_file_is_the_same_machine_as_the_task(task: str) -> None:
+    loaded = load(SHIPPED / f"{task}.yaml")
+    declared = TASKS[task].build(SequenceOptions())
+    assert loaded.task == task
+    assert loaded.sequence == declared
+    assert CompiledSequence(loaded.sequence).transitions == CompiledSequence(declared).transitions
+
+
+def test_run_a_sequence_file_on_mujoco_with_a_live_diagram(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    live = tmp_path / "live.mmd"
+    arguments = ["run", "--sequence", str(SHIPPED / "human-to-robot.yaml"), "--out", str(tmp_path), "--quiet"]
+    assert main([*arguments, "--live-diagram", str(live)]) == 0
+    assert "outcome: success" in capsys.readouterr().out
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["task"] == "human-to-robot"
+    assert summary["sequence"] == "human-to-robot"
+    text = live.read_text()
+    assert 'state "done (active)" as done' in text
+    assert text.rstrip().endswith("class done s_active")
+
+
+def test_run_refuses_a_bad_file_listing_every_problem(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bad = tmp_path / "bad.yaml"
+    text = (SHIPPED / "human-to-robot.yaml").read_text()
+    bad.write_text(text.replace("target: check_grasp", "target: check_grsp").replace("[signal]", "[signall]"))
+    assert exit_code(["run", "--sequence", str(bad), "--out", str(tmp_path)]) == 2
+    lines = capsys.readouterr().err.splitlines()
+    assert lines[0] == f"handover run: error: {bad} has 4 problems:"
+    assert lines[1].startswith(f"  {bad}:31: state 'transfer.signal': unknown action 'signall'")
+    assert lines[2].startswith(f"  {bad}:43: state 'transfer.close_gripper': exit 'gripper_closed' leads to unknown")
+    # what the broken target leaves behind is reported too
+    assert lines[3].startswith(f"  {bad}:44: state 'transfer.check_grasp': cannot be reached")
+    assert lines[4].startswith(f"  {bad}:54: state 'transfer.reopen_gripper': cannot be reached")
+    assert not (tmp_path / "summary.json").exists()
+
+
+@pytest.mark.parametrize(
+    ("edit", "extra", "message"),
+    [
+        (("task: human-to-robot\n", ""), [], "names no task; add 'task: NAME' or pass --task"),
+        (
+            ("task: human-to-robot", "task: human-to-rob"),
+            [],
+            ":5: 'task': unknown task 'human-to-rob' (did you mean 'human-to-robot'?)",
+        ),
+        (("", ""), ["--retries", "1"], "--wait-timeout and --retries apply to the shipped tasks"),
+        (("", ""), ["--task", "juggling"], "unknown task 'juggling'; valid tasks:"),
+    ],
+)
+def test_run_refuses_what_a_sequence_file_cannot_do(
+    edit: tuple[str, str], extra: list[str], message: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = tmp_path / "seq.yaml"
+    text = (SHIPPED / "human-to-robot.yaml").read_text()
+    path.write_text(text.replace(*edit) if edit[0] else text)
+    assert exit_code(["run", "--sequence", str(path), "--out", str(tmp_path), *extra]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_diagram_of_a_file_with_the_active_nested_state(capsys: pytest.CaptureFixture[str]) -> None:
+    file = str(SHIPPED / "collaborative.yaml")
+    assert main(["diagram", "--sequence", file, "--active", "give.transfer.signal"]) == 0
+    mermaid = capsys.readouterr().out
+    assert 'state "signal (active)" as give.transfer.signal' in mermaid
+    assert 'state "signal" as receive.transfer.signal' in mermaid
+    assert main(["diagram", "--sequence", file, "--format", "dot", "--active", "give.transfer.signal"]) == 0
+    dot = capsys.readouterr().out
+    active = [line for line in dot.splitlines() if "darksalmon" in line]
+    assert len(active) == 1
+    assert active[0].strip().startswith('"give.transfer.signal"')
+
+
+def test_diagram_refuses_an_unknown_active_state(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["diagram", "--task", "human-to-robot", "--active", "transfer.dance"]) == 2
+    assert one_error_line(capsys).startswith(
+        "handover diagram: error: unknown state 'transfer.dance'; the states are: approach.open_gripper,"
+    )
+
+
+@needs_dot
+@pytest.mark.parametrize(("form", "magic"), [("png", b"\x89PNG"), ("svg", b"<?xml")])
+def test_diagram_renders_images_with_graphviz(form: str, magic: bytes, tmp_path: Path) -> None:
+    out = tmp_path / f"h2r.{form}"
+    assert main(["diagram", "--task", "human-to-robot", "--format", form, "--out", str(out)]) == 0
+    assert out.read_bytes().startswith(magic)
+
+
+def test_images_without_graphviz_are_one_clear_line(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.setattr(shutil, "which", lambda _name: None)
+    assert main(["diagram", "--task", "human-to-robot", "--format", "svg"]) == 2
+    assert one_error_line(capsys) == (
+        "handover diagram: error: drawing SVG needs Graphviz's 'dot' program (Debian: apt-get install graphviz);"
+        " the mermaid and dot formats need nothing"
+    )
+    assert exit_code(["run", "--live-diagram", str(tmp_path / "live.png"), "--out", str(tmp_path)]) == 2
+    assert "needs Graphviz's 'dot' program; write a .mmd or .dot file instead" in one_error_line(capsys)
+
+
+def test_a_png_needs_a_file(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["diagram", "--task", "human-to-robot", "--format", "png"]) == 2
+    assert one_error_line(capsys) == "handover diagram: error: png is binary: write it to a file with --out FILE"
+
+
+def test_check_says_which_files_are_valid(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    good = str(SHIPPED / "robot-to-human.yaml")
+    assert main(["check", good]) == 0
+    assert capsys.readouterr().out == f"{good}: sequence 'robot-to-human' is valid (10 states, task robot-to-human)\n"
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("sequence: x\n")
+    assert main(["check", good, str(bad)]) == 2
+    captured = capsys.readouterr()
+    assert captured.err.splitlines()[1:] == [
+        f"  {bad}:1: the file: key 'phases' is missing",
+        f"  {bad}:1: the file: key 'terminals' is missing",
+    ]
+
+
+def test_export_prints_a_task_as_a_file(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["export", "--task", "robot-to-human"]) == 0
+    assert capsys.readouterr().out == (SHIPPED / "robot-to-human.yaml").read_text()
