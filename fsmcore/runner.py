@@ -30,6 +30,7 @@ from fsmcore.geometry import Pose
 from fsmcore.hand_source import HandSource, SceneView
 from fsmcore.interfaces import Holder, World
 from fsmcore.machine import RETRY_LIMIT_TRIGGER, TIMEOUT_TRIGGER, CompiledExit, CompiledSequence
+from fsmcore.monitors import invariants
 from fsmcore.trace import COLUMNS, HOLDER_CODES, Event, Trace
 
 ISO_TS_15066_HAND_LIMIT = 140.0
@@ -193,7 +194,8 @@ class EpisodeRunner:
         success: the task's criterion.
         handover_pose: where the handover happens, shown to the hand source.
         config: rates and budget.
-        monitors: invariants checked at every tick.
+        monitors: invariants checked at every tick; by default the hand-force limit and
+            every invariant of ``fsmcore.monitors``, fresh for this episode.
         observers: called at every tick after the monitors.
         seed: seeds the hand source's random generator.
     """
@@ -207,7 +209,7 @@ class EpisodeRunner:
         success: SuccessCriterion,
         handover_pose: Pose,
         config: RunConfig | None = None,
-        monitors: Sequence[Monitor] = (HandForceLimit(),),
+        monitors: Sequence[Monitor] | None = None,
         observers: Sequence[TickObserver] = (),
         seed: int = 0,
     ) -> None:
@@ -217,7 +219,7 @@ class EpisodeRunner:
         self.hand_source = hand_source
         self.success = success
         self.config = config or RunConfig()
-        self.monitors = tuple(monitors)
+        self.monitors = tuple(monitors) if monitors is not None else (HandForceLimit(), *invariants(sequence))
         self.observers = tuple(observers)
         self.view = SceneView(world, handover_pose)
         self.rng = np.random.default_rng(seed)

@@ -1,0 +1,264 @@
+"""The framework's invariants, checked at every control tick of every episode.
+
+Each invariant is a runtime monitor (``fsmcore.runner.Monitor``): the runner
+calls ``check`` once per tick, after the machine has stepped and the robot's
+controller has run, and a violation ends the episode as ``aborted`` with the
+invariant's name, recorded in the trace as an ``abort`` event. They are the
+runner's default monitors, with the hand-force limit.
+
+They watch what happened, not what the sequence says: the events the
+primitives record (read incrementally, so a tick with no new event costs one
+comparison) and a few cheap reads of the robot and gripper. A sequence that
+passes ``fsmcore.validation`` keeps them by construction; the monitors also
+hold user code, a sequence built without validation and a primitive that does
+something else than its tags say. Each check costs well under ten
+microseconds (``benchmarks/monitor_cost.py``).
+
+* ``ic_on_in_transfer``: IC is on at every signal, release and grasp check;
+* ``ic_off_to_move``: IC is off whenever the robot starts to fly;
+* ``ic_alternates``: impedance control switches strictly alternate on, off, and
+  the robot's controller agrees with the last switch (nothing left IC
+  silently, e.g. a hold);
+* ``release_condition``: the gripper opens on a gripped object (aperture above
+  beta) only while the end-effector is faster than alpha; the paper's rule,
+  which a stricter release rule (speed and a sensed pull) implies;
+* ``regrasp_order``: after a failed grasp check, the gripper re-opens and the
+  person is signalled again before the gripper closes again;
+* ``retry_limit``: no retry counter exceeds its limit;
+* ``declared_state``: the machine is in a declared leaf or terminal.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import ClassVar
+
+from fsmcore.episode import Episode
+from fsmcore.machine import CompiledSequence
+from fsmcore.trace import Event, EventEntry
+
+TRANSFER_EVENTS = frozenset({Event.SIGNAL, Event.RELEASE, Event.GRASP_OK, Event.GRASP_FAILED})
+"""Events of the transfer that need impedance control on."""
+
+
+class EventInvariant:
+    """A monitor that reads the events recorded since its last tick; subclasses fill ``on_event``.
+
+    ``check`` is the driver (do not override): it hands each new event to
+    ``on_event`` in order, then calls ``on_tick``. Both must only read.
+    """
+
+    name: ClassVar[str]
+
+    def __init__(self) -> None:
+        self._seen = 0
+
+    def check(self, episode: Episode) -> str | None:
+        """The first violation among the new events and this tick, or None."""
+        events = episode.trace.events
+        while self._seen < len(events):
+            entry = events[self._seen]
+            self._seen += 1
+            violation = self.on_event(entry, episode)
+            if violation is not None:
+                return violation
+        return self.on_tick(episode)
+
+    def on_event(self, entry: EventEntry, episode: Episode) -> str | None:
+        """Called for each new event; returns a violation or None."""
+        return None
+
+    def on_tick(self, episode: Episode) -> str | None:
+        """Called once per tick after the new events; returns a violation or None."""
+        return None
+
+
+class _TracksImpedance(EventInvariant):
+    """Follows the IC switches the events record."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.ic_on = False
+
+    def on_event(self, entry: EventEntry, episode: Episode) -> str | None:
+        violation = self.seen(entry)
+        if entry.event == Event.IC_ON:
+            self.ic_on = True
+        elif entry.event == Event.IC_OFF:
+            self.ic_on = False
+        return violation
+
+    def seen(self, entry: EventEntry) -> str | None:
+        """Judge ``entry`` with the IC state before it."""
+        return None
+
+
+class ImpedanceAlternates(_TracksImpedance):
+    """IC switches strictly alternate on, off, and the controller agrees with the last one."""
+
+    name = "ic_alternates"
+
+    def seen(self, entry: EventEntry) -> str | None:
+        """A second switch on, or off, in a row."""
+        if entry.event == Event.IC_ON and self.ic_on:
+            return f"impedance control switched on at {entry.t:.3f} s while already on"
+        if entry.event == Event.IC_OFF and not self.ic_on:
+            return f"impedance control switched off at {entry.t:.3f} s while already off"
+        return None
+
+    def on_tick(self, episode: Episode) -> str | None:
+        """The robot's controller left IC, or entered it, without a switch."""
+        if episode.robot.impedance_active != self.ic_on:
+            actual = "on" if episode.robot.impedance_active else "off"
+            return f"impedance control is {actual} in {episode.state} although no switch made it so"
+        return None
+
+
+class ImpedanceOnInTransfer(_TracksImpedance):
+    """IC is on at every signal, release and grasp check."""
+
+    name = "ic_on_in_transfer"
+
+    def seen(self, entry: EventEntry) -> str | None:
+        """A transfer event with IC off."""
+        if entry.event in TRANSFER_EVENTS and not self.ic_on:
+            return f"{entry.event} at {entry.t:.3f} s with impedance control off"
+        return None
+
+
+class ImpedanceOffToMove(_TracksImpedance):
+    """IC is off whenever the robot starts to fly."""
+
+    name = "ic_off_to_move"
+
+    def seen(self, entry: EventEntry) -> str | None:
+        """A move with IC on."""
+        if entry.event == Event.MOVE and self.ic_on:
+            return f"the robot flew to {entry.detail or 'a target'} at {entry.t:.3f} s with impedance control on"
+        return None
+
+
+class RegraspOrder(EventInvariant):
+    """After a failed grasp check: re-open, then signal, before the gripper closes again."""
+
+    name = "regrasp_order"
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.pending = False
+        self.reopened = False
+        self.signalled = False
+
+    def on_event(self, entry: EventEntry, episode: Episode) -> str | None:
+        """Follow re-open and signal after each failed check; judge the next close."""
+        if entry.event == Event.GRASP_FAILED:
+            self.pending, self.reopened, self.signalled = True, False, False
+        elif not self.pending:
+            return None
+        elif entry.event == Event.GRIPPER_OPEN:
+            self.reopened = True
+        elif entry.event == Event.SIGNAL:
+            self.signalled = self.reopened
+        elif entry.event == Event.GRIPPER_CLOSE:
+            self.pending = False
+            if not self.reopened:
+                return f"the gripper closed again at {entry.t:.3f} s without re-opening after the failed grasp"
+            if not self.signalled:
+                return f"the gripper closed again at {entry.t:.3f} s without signalling the person after re-opening"
+        return None
+
+
+class ReleaseCondition:
+    """The gripper opens on a gripped object only while the end-effector is faster than alpha."""
+
+    name = "release_condition"
+
+    def __init__(self) -> None:
+        self.closed: bool | None = None
+
+    def check(self, episode: Episode) -> str | None:
+        """Judge the tick at which the gripper's command turns from closed to open; must only read."""
+        gripper = episode.gripper
+        closed = gripper.commanded_closed()
+        opening = self.closed is True and not closed
+        self.closed = closed
+        if not opening:
+            return None
+        thresholds = episode.thresholds
+        aperture = gripper.aperture()
+        if aperture <= thresholds.beta:
+            return None
+        speed = episode.robot.plant.ee_twist().speed
+        if speed > thresholds.alpha:
+            return None
+        return (
+            f"the gripper opened on the object (aperture {aperture:.2f} > beta {thresholds.beta:g}) in {episode.state}"
+            f" with the end-effector at {speed:.3f} m/s, not above alpha {thresholds.alpha:g} m/s"
+        )
+
+
+class RetryLimit:
+    """No retry counter exceeds its declared limit."""
+
+    name = "retry_limit"
+
+    def __init__(self, limits: Mapping[str, int]) -> None:
+        self.limits = dict(limits)
+
+    def check(self, episode: Episode) -> str | None:
+        """A counter above its limit; must only read."""
+        for counter, count in episode.counters.items():
+            limit = self.limits.get(counter)
+            if limit is not None and count > limit:
+                return f"retry counter {counter!r} at {count}, above its limit {limit}"
+        return None
+
+
+class DeclaredState:
+    """The machine is in a declared leaf or terminal."""
+
+    name = "declared_state"
+
+    def __init__(self, states: frozenset[str]) -> None:
+        self.states = states
+
+    def check(self, episode: Episode) -> str | None:
+        """The episode's state when it is not declared; must only read."""
+        if episode.state not in self.states:
+            return f"the machine is in {episode.state!r}, which the sequence does not declare"
+        return None
+
+
+Invariant = (
+    ImpedanceAlternates
+    | ImpedanceOnInTransfer
+    | ImpedanceOffToMove
+    | RegraspOrder
+    | ReleaseCondition
+    | RetryLimit
+    | DeclaredState
+)
+
+
+def retry_limits(sequence: CompiledSequence) -> dict[str, int]:
+    """The limit of every retry counter (the largest, if exits share a counter)."""
+    limits: dict[str, int] = {}
+    for state in sequence.states.values():
+        for exit_ in state.exits:
+            if exit_.retry is not None:
+                counter = exit_.retry.counter
+                limits[counter] = max(limits.get(counter, 0), exit_.retry.limit)
+    return limits
+
+
+def invariants(sequence: CompiledSequence) -> tuple[Invariant, ...]:
+    """Fresh monitors of every invariant, for one episode of ``sequence`` (they keep state: never share them)."""
+    return (
+        ImpedanceOnInTransfer(),
+        ImpedanceOffToMove(),
+        ImpedanceAlternates(),
+        ReleaseCondition(),
+        RegraspOrder(),
+        RetryLimit(retry_limits(sequence)),
+        DeclaredState(frozenset(sequence.states)),
+    )
