@@ -23,7 +23,8 @@ microseconds (``benchmarks/monitor_cost.py``).
   beta) only while the end-effector is faster than alpha; the paper's rule,
   which a stricter release rule (speed and a sensed pull) implies;
 * ``regrasp_order``: after a failed grasp check, the gripper re-opens and the
-  person is signalled again before the gripper closes again;
+  person is signalled again before the gripper closes again in that transfer
+  (switching IC off ends the transfer, and the retry with it);
 * ``retry_limit``: no retry counter exceeds its limit;
 * ``declared_state``: the machine is in a declared leaf or terminal.
 """
@@ -153,6 +154,8 @@ class RegraspOrder(EventInvariant):
         """Follow re-open and signal after each failed check; judge the next close."""
         if entry.event == Event.GRASP_FAILED:
             self.pending, self.reopened, self.signalled = True, False, False
+        elif entry.event == Event.IC_OFF:
+            self.pending = False
         elif not self.pending:
             return None
         elif entry.event == Event.GRIPPER_OPEN:

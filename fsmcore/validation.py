@@ -12,7 +12,7 @@ declaration, whatever it contains. The checks, in order:
 2. each state: known actions and guards, known and required parameters of the
    right type within their bounds, targets that resolve (and, given the task's
    target names, ``move_to`` targets that exist), positive timeouts, whole
-   retry limits;
+   retry limits, one exhausted target per state;
 3. the state graph (exits, timeouts and retry-limit exits): every state and
    every terminal reachable from the initial state, no non-terminal state
    without a way out, no state from which no terminal can be reached, and no
@@ -42,7 +42,7 @@ from collections import deque
 from collections.abc import Callable, Collection, Iterator, Mapping
 from collections.abc import Sequence as Seq
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import Any, TypeGuard
 
 from fsmcore.declaration import SEPARATOR, Call, Exit, Phase, Retry, Sequence, State, Terminal, TerminalKind, Timeout
 from fsmcore.machine import CompiledSequence
@@ -351,6 +351,14 @@ class _Checker:
             self.add(subject, "exits must be a tuple of Exit", path)
         for index, exit_ in enumerate(exits or ()):
             edges.extend(self._exit(path, f"{path}/exits/{index}", exit_))
+        exhausted = {edge.target for edge in edges if edge.label.startswith("retry limit of")}
+        if len(exhausted) > 1:
+            self.add(
+                subject,
+                f"its retries lead to different states past their limits ({', '.join(sorted(exhausted))}); the"
+                " runner takes one retry-limit exit per state, so give them the same exhausted target",
+                path,
+            )
         if state.timeout is not None:
             edges.extend(self._timeout(path, state.timeout))
         return edges
@@ -601,6 +609,11 @@ def _cycle_through(first: str, component: set[str], successors: Mapping[str, lis
     return None
 
 
+def _named(use: object) -> TypeGuard[Call]:
+    """A call with a string name (the only kind a catalog can know)."""
+    return isinstance(use, Call) and isinstance(use.name, str)
+
+
 def _ic_problem(what: str, primitive: Primitive, ic_on: bool) -> tuple[str, str] | None:
     """The start and the fix of the message when ``primitive`` may not run with IC ``ic_on``."""
     if primitive.needs_ic and not ic_on:
@@ -637,12 +650,12 @@ class _ImpedanceFlow:
     def _steps(self, state: State) -> Iterator[tuple[str, str, Primitive]]:
         """(key suffix, kind, primitive) of the state's known actions, then its known guards."""
         for index, use in enumerate(_items(state.actions) or ()):
-            primitive = self.catalog.actions.get(use.name) if isinstance(use, Call) else None
+            primitive = self.catalog.actions.get(use.name) if _named(use) else None
             if primitive is not None:
                 yield f"actions/{index}", "action", primitive
         for index, exit_ in enumerate(_items(state.exits) or ()):
             use = exit_.guard if isinstance(exit_, Exit) else None
-            primitive = self.catalog.guards.get(use.name) if isinstance(use, Call) else None
+            primitive = self.catalog.guards.get(use.name) if _named(use) else None
             if primitive is not None:
                 yield f"exits/{index}/guard", "guard", primitive
 

@@ -158,6 +158,21 @@ def test_timeouts_and_retry_limits_out_of_range(timeout: Timeout | None, retry: 
     assert only(handover(GOOD_TRANSFER[0], give)) == f"state 'transfer.give': {expected}"
 
 
+def test_retries_of_one_state_share_their_exhausted_target() -> None:
+    give = State(
+        "give",
+        (call("release"),),
+        (
+            Exit(call("grasp_ok"), "retraction", retry=Retry("a", 1, "retraction")),
+            Exit(call("grasp_failed"), "give", retry=Retry("b", 1, "done")),
+        ),
+    )
+    assert only(handover(GOOD_TRANSFER[0], give)) == (
+        "state 'transfer.give': its retries lead to different states past their limits (done, retraction.off); the"
+        " runner takes one retry-limit exit per state, so give them the same exhausted target"
+    )
+
+
 def test_an_unreachable_state_is_named_with_the_initial_state() -> None:
     stray = leaf("stray", exits=(("always", "give"),))
     assert only(handover(*GOOD_TRANSFER, stray)) == (
