@@ -9,11 +9,13 @@ library otherwise falls back silently.
 
 A diagram may show one state as active, as a snapshot of a running episode:
 DOT highlights it, nested or not, through the library. Mermaid cannot style a
-state inside a composite state (its classDefs apply only at the top level, and
-the library styles only top-level states), so the active leaf is also marked
-in its label, ``signal (active)``, with a ``class`` line for the renderers that
-do apply it. ``LiveDiagram`` rewrites a diagram file whenever the episode's
-state changes.
+state inside a composite state (classDefs apply only to top-level states, and
+the library styles nothing when the active state is nested), so the active
+leaf is marked in its label, ``signal (active)``, and its top-level state (the
+phase that holds it, or the terminal itself) gets the active class. A ``class``
+line naming a nested state would not help: Mermaid makes it a new top-level
+state. ``LiveDiagram`` rewrites a diagram file whenever the episode's state
+changes.
 """
 
 from __future__ import annotations
@@ -81,11 +83,16 @@ def _mermaid(sequence: CompiledSequence, active: str | None) -> str:
     if active is None:
         return text
     name = active.rpartition(".")[2]
-    lines = [
-        f'  state "{name} (active)" as {active}' if line.strip() == f'state "{name}" as {active}' else line
-        for line in text.rstrip("\n").splitlines()
-    ]
-    return "\n".join([*lines, f"  class {active} {ACTIVE_CLASS}"])
+    top = active.split(".")[0]
+    marked = {
+        f'state "{name}" as {active}': f'state "{name} (active)" as {active}',
+        f"Class {top} s_default": f"Class {top} {ACTIVE_CLASS}",
+    }
+    lines = []
+    for line in text.splitlines():
+        stripped = line.strip()
+        lines.append(line.replace(stripped, marked[stripped]) if stripped in marked else line)
+    return "\n".join(lines)
 
 
 def diagram(sequence: CompiledSequence, form: DiagramFormat, active: str | None = None) -> str:
@@ -116,6 +123,19 @@ def _dot(sequence: CompiledSequence, active: str | None) -> str:
     return str(sequence.graph_machine("graphviz", initial=active).get_graph().source)
 
 
+def require_graphviz(form: DiagramFormat) -> None:
+    """Check that ``form`` can be drawn here.
+
+    Raises:
+        GraphvizNotInstalledError: ``form`` is SVG or PNG and Graphviz's ``dot`` is not on the path.
+    """
+    if form.rendered and shutil.which("dot") is None:
+        raise GraphvizNotInstalledError(
+            f"drawing {form.value.upper()} needs Graphviz's 'dot' program (Debian: apt-get install graphviz);"
+            " the mermaid and dot formats need nothing"
+        )
+
+
 def render(sequence: CompiledSequence, form: DiagramFormat, active: str | None = None) -> bytes:
     """The diagram of ``sequence`` in any format, as bytes (text formats in UTF-8).
 
@@ -126,11 +146,7 @@ def render(sequence: CompiledSequence, form: DiagramFormat, active: str | None =
     _check_active(sequence, active)
     if not form.rendered:
         return diagram(sequence, form, active).encode("utf-8")
-    if shutil.which("dot") is None:
-        raise GraphvizNotInstalledError(
-            f"drawing {form.value.upper()} needs Graphviz's 'dot' program (Debian: apt-get install graphviz);"
-            " the mermaid and dot formats need nothing"
-        )
+    require_graphviz(form)
     return bytes(graphviz.Source(_dot(sequence, active)).pipe(format=form.value))
 
 
@@ -147,12 +163,17 @@ class LiveDiagram:
     Args:
         sequence: the sequence the episode runs.
         path: the file; its suffix picks the format (``.mmd``, ``.dot``, ``.svg``, ``.png``).
+
+    Raises:
+        ValueError: the suffix names no format.
+        GraphvizNotInstalledError: SVG or PNG without Graphviz's ``dot``, before anything runs.
     """
 
     def __init__(self, sequence: CompiledSequence, path: Path) -> None:
         self.sequence = sequence
         self.path = path
         self.form = DiagramFormat.for_path(path)
+        require_graphviz(self.form)
         self.drawn: list[str] = []
         """The states drawn so far, in order."""
 

@@ -282,16 +282,25 @@ class _Reader:
             else:
                 self.problem(item, subject, f"each of {what} must be a mapping starting 'phase: NAME' or 'state: NAME'")
 
-    def _phase(self, node: yaml.MappingNode, prefix: str) -> Phase | None:
-        entries = self.mapping(node, "a phase", _PHASE_KEYS, ("phase", "children"))
+    def _named(
+        self, node: yaml.MappingNode, kind: str, keys: tuple[str, ...], required: tuple[str, ...], prefix: str
+    ) -> tuple[dict[str, yaml.Node], str, str, str] | None:
+        """The entries, name, path and subject of a ``phase: NAME`` or ``state: NAME`` mapping, its line marked."""
+        entries = self.mapping(node, f"a {kind}", keys, required)
         if entries is None:
             return None
-        name = self.text(entries["phase"], "a phase", "'phase' (the name)")
+        name = self.text(entries[kind], f"a {kind}", f"'{kind}' (the name)")
         if name is None:
             return None
         path = f"{prefix}{name}"
         self.mark(path, node)
-        subject = f"phase {path!r}"
+        return entries, name, path, f"{kind} {path!r}"
+
+    def _phase(self, node: yaml.MappingNode, prefix: str) -> Phase | None:
+        named = self._named(node, "phase", _PHASE_KEYS, ("phase", "children"), prefix)
+        if named is None:
+            return None
+        entries, name, path, subject = named
         children = (
             tuple(self._children(entries["children"], f"{path}{SEPARATOR}", subject, "its children"))
             if "children" in entries
@@ -300,15 +309,10 @@ class _Reader:
         return Phase(name, children, self._optional_text(entries, "description", subject))
 
     def _state(self, node: yaml.MappingNode, prefix: str) -> State | None:
-        entries = self.mapping(node, "a state", _STATE_KEYS, ("state",))
-        if entries is None:
+        named = self._named(node, "state", _STATE_KEYS, ("state",), prefix)
+        if named is None:
             return None
-        name = self.text(entries["state"], "a state", "'state' (the name)")
-        if name is None:
-            return None
-        path = f"{prefix}{name}"
-        self.mark(path, node)
-        subject = f"state {path!r}"
+        entries, name, path, subject = named
         actions = []
         for index, item in enumerate(
             self.items(entries["actions"], subject, "'actions'") if "actions" in entries else ()

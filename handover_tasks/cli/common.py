@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 from collections.abc import Iterable
+from pathlib import Path
 
 EXIT_SUCCESS = 0
 EXIT_NOT_SUCCESS = 1
@@ -62,3 +63,11 @@ def one_of(kind: str, value: str, valid: Iterable[str]) -> str:
     if value not in names:
         raise InputError(f"unknown {kind} {value!r}; valid {kind}s: {', '.join(names)}")
     return value
+
+
+def task_or_all(parser: argparse.ArgumentParser, all_help: str) -> argparse._MutuallyExclusiveGroup:
+    """Add the required choice of ``--task TASK`` or ``--all DIR``; return the group to add more choices."""
+    choice = parser.add_mutually_exclusive_group(required=True)
+    choice.add_argument("--task", help="a shipped task (see 'handover list')")
+    choice.add_argument("--all", type=Path, metavar="DIR", help=all_help)
+    return choice

@@ -15,7 +15,7 @@ from pathlib import Path
 
 from fsmcore.diagrams import TEXT_FORMATS, DiagramFormat, GraphvizNotInstalledError, render
 from fsmcore.machine import CompiledSequence
-from handover_tasks.cli.common import EXIT_SUCCESS, InputError, one_of
+from handover_tasks.cli.common import EXIT_SUCCESS, InputError, one_of, task_or_all
 from handover_tasks.sequence_files import load
 from handover_tasks.sequences import SequenceOptions
 from handover_tasks.tasks import TASKS
@@ -26,10 +26,8 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     parser = subparsers.add_parser(
         "diagram", help="print or write a sequence's state diagram", description=__doc__.splitlines()[0]
     )
-    target = parser.add_mutually_exclusive_group(required=True)
-    target.add_argument("--task", help="a shipped task (see 'handover list')")
-    target.add_argument("--sequence", type=Path, metavar="FILE", help="a sequence file (docs/declaring.md)")
-    target.add_argument("--all", type=Path, metavar="DIR", help="write every shipped task, mermaid and dot, into DIR")
+    choice = task_or_all(parser, "write every shipped task, mermaid and dot, into DIR")
+    choice.add_argument("--sequence", type=Path, metavar="FILE", help="a sequence file (docs/declaring.md)")
     parser.add_argument(
         "--format", default="mermaid", help="mermaid (default), dot, svg or png (svg, png need Graphviz)"
     )

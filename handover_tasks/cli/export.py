@@ -10,7 +10,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from handover_tasks.cli.common import EXIT_SUCCESS, one_of
+from handover_tasks.cli.common import EXIT_SUCCESS, one_of, task_or_all
 from handover_tasks.sequence_files import export
 from handover_tasks.tasks import TASKS
 
@@ -20,9 +20,7 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     parser = subparsers.add_parser(
         "export", help="write a shipped task's sequence as a YAML sequence file", description=__doc__.splitlines()[0]
     )
-    target = parser.add_mutually_exclusive_group(required=True)
-    target.add_argument("--task", help="a shipped task (see 'handover list')")
-    target.add_argument("--all", type=Path, metavar="DIR", help="write every shipped task into DIR as TASK.yaml")
+    task_or_all(parser, "write every shipped task into DIR as TASK.yaml")
     parser.add_argument("--out", type=Path, help="write to this file instead of standard output")
     parser.set_defaults(handler=handle)
 

@@ -10,10 +10,9 @@ state highlighted, whenever the state changes.
 from __future__ import annotations
 
 import argparse
-import shutil
 from pathlib import Path
 
-from fsmcore.diagrams import DiagramFormat, LiveDiagram
+from fsmcore.diagrams import GraphvizNotInstalledError, LiveDiagram
 from fsmcore.episode import Thresholds
 from fsmcore.primitives import CATALOG
 from fsmcore.registry import BackendError, registered_backends
@@ -120,9 +119,10 @@ def _choices(arguments: argparse.Namespace) -> HandoverRun:
 
 
 def _live_diagram(run: HandoverRun, path: Path) -> LiveDiagram:
-    if DiagramFormat.for_path(path).rendered and shutil.which("dot") is None:
-        raise InputError(f"--live-diagram {path} needs Graphviz's 'dot' program; write a .mmd or .dot file instead")
-    return LiveDiagram(compile_checked(run.declaration(), run.catalog), path)
+    try:
+        return LiveDiagram(compile_checked(run.declaration(), run.catalog), path)
+    except GraphvizNotInstalledError as error:
+        raise InputError(f"--live-diagram {path}: {error}") from None
 
 
 def format_timeline(trace: Trace) -> list[str]:

@@ -59,7 +59,7 @@ def test_run_a_sequence_file_on_mujoco_with_a_live_diagram(tmp_path: Path, capsy
     assert summary["sequence"] == "human-to-robot"
     text = live.read_text()
     assert 'state "done (active)" as done' in text
-    assert text.rstrip().endswith("class done s_active")
+    assert "  Class done s_active" in text
 
 
 def test_run_refuses_a_bad_file_listing_every_problem(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -106,6 +106,8 @@ def test_diagram_of_a_file_with_the_active_nested_state(capsys: pytest.CaptureFi
     mermaid = capsys.readouterr().out
     assert 'state "signal (active)" as give.transfer.signal' in mermaid
     assert 'state "signal" as receive.transfer.signal' in mermaid
+    assert "  Class give s_active" in mermaid
+    assert "  Class receive s_default" in mermaid
     assert main(["diagram", "--sequence", file, "--format", "dot", "--active", "give.transfer.signal"]) == 0
     dot = capsys.readouterr().out
     active = [line for line in dot.splitlines() if "darksalmon" in line]
@@ -138,7 +140,10 @@ def test_images_without_graphviz_are_one_clear_line(
         " the mermaid and dot formats need nothing"
     )
     assert exit_code(["run", "--live-diagram", str(tmp_path / "live.png"), "--out", str(tmp_path)]) == 2
-    assert "needs Graphviz's 'dot' program; write a .mmd or .dot file instead" in one_error_line(capsys)
+    assert one_error_line(capsys) == (
+        f"handover run: error: --live-diagram {tmp_path / 'live.png'}: drawing PNG needs Graphviz's 'dot' program"
+        " (Debian: apt-get install graphviz); the mermaid and dot formats need nothing"
+    )
 
 
 def test_a_png_needs_a_file(capsys: pytest.CaptureFixture[str]) -> None:
