@@ -302,3 +302,48 @@ def arrived_holding(episode: Episode) -> bool:
         and gripper.commanded_closed()
         and gripper.aperture() > episode.thresholds.beta
     )
+
+
+def estimated_pull(episode: Episode) -> float:
+    """External force (N) on the robot along the gripper's forward axis, away from the robot.
+
+    Read from the robot's change of momentum over the last control tick: the
+    whole robot's linear momentum changes only by the thrust it applied (held
+    over the tick) and by external forces, ``f_ext = m a_c - f_thrust``. The
+    gripper's forward axis runs through the centre of mass (the arm is fixed
+    and straight), so along it the centre's acceleration ``a_c`` is the
+    end-effector's less its centripetal acceleration about the centre,
+    ``-d |omega_perp|^2`` (``d`` the end-effector's distance from the body's
+    centre, ``omega_perp`` the turn rate across the axis). Zero before the
+    first recorded tick.
+    """
+    trace = episode.trace
+    times = trace.column("t")
+    if times.size == 0 or episode.now <= times[-1]:
+        return 0.0
+    previous = [trace.column(f"ee_velocity_{axis}")[-1] for axis in "xyz"]
+    plant = episode.robot.plant
+    ee = plant.ee_pose()
+    twist = plant.ee_twist()
+    forward = ee.rotation[:, 0]
+    along = float(forward @ ((twist.linear - previous) / (episode.now - times[-1])))
+    turn = twist.angular - float(forward @ twist.angular) * forward
+    reach = ee.position - plant.base_pose().position
+    centripetal = float((reach @ reach) ** 0.5) * float(turn @ turn)
+    thrust = float(forward @ episode.robot.last_wrench[:3])
+    mass = float(plant.mass_matrix()[0, 0])
+    return mass * (along + centripetal) - thrust
+
+
+@CATALOG.guard(needs_ic=True)
+def receiver_pulling_away(episode: Episode, force: float = 2.0, dwell: float = 0.2) -> bool:
+    """Safer release: the paper's rule (gripping, faster than alpha) once a pull above ``force`` N lasted ``dwell`` s.
+
+    The pull is ``estimated_pull``: the external force on the end-effector
+    pointing away from the robot. A bump pushes towards the robot or sideways,
+    and a person who lets go stops pulling at once, so neither opens the
+    gripper; a receiver taking the object pulls it away for longer than the dwell.
+    """
+    gripping = episode.gripper.aperture() > episode.thresholds.beta
+    pulled = episode.held_for("receiver_pulling_away", gripping and estimated_pull(episode) > force)
+    return pulled >= dwell and receiver_pulling(episode)

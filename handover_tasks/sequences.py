@@ -13,11 +13,32 @@ after a failed grasp, so that signalling again is visible to the person.
 
 from __future__ import annotations
 
+import enum
 import math
 from dataclasses import dataclass
 
 from fsmcore.declaration import Exit, Phase, Retry, Sequence, State, Timeout, call
 from fsmcore.trace import Event
+
+
+class ReleaseRule(enum.StrEnum):
+    """When the giving robot opens its gripper: the guard that ends ``wait_for_receiver``."""
+
+    SPEED = "speed"
+    """The paper's: gripping and the end-effector faster than alpha (``receiver_pulling``)."""
+    PULL = "pull"
+    """The paper's plus a sensed pull away from the robot for a dwell (``receiver_pulling_away``)."""
+
+    @property
+    def guard(self) -> str:
+        """The catalog guard of this rule."""
+        return "receiver_pulling" if self is ReleaseRule.SPEED else "receiver_pulling_away"
+
+    @property
+    def summary(self) -> str:
+        """What the robot waits for, in words."""
+        speed = "end-effector speed above alpha while gripping"
+        return speed if self is ReleaseRule.SPEED else f"{speed}, with a sustained pull away from the robot"
 
 
 @dataclass(frozen=True)
@@ -28,11 +49,13 @@ class SequenceOptions:
         wait_timeout: seconds the robot waits for the person before retracting.
         grasp_retries: failed grasp checks retried before the robot gives up.
         retreat: how far (m) the robot backs away from the handover location.
+        release_rule: when the giving robot lets go of the object (see ``ReleaseRule``).
     """
 
     wait_timeout: float = 20.0
     grasp_retries: int = 3
     retreat: float = 0.4
+    release_rule: ReleaseRule = ReleaseRule.SPEED
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.wait_timeout) and self.wait_timeout > 0.0):
@@ -41,6 +64,10 @@ class SequenceOptions:
             raise ValueError(f"grasp_retries must be a whole number >= 0, got {self.grasp_retries!r}")
         if not (math.isfinite(self.retreat) and self.retreat > 0.0):
             raise ValueError(f"retreat must be a positive distance in metres, got {self.retreat!r}")
+        if self.release_rule not in tuple(ReleaseRule):
+            rules = ", ".join(rule.value for rule in ReleaseRule)
+            raise ValueError(f"release_rule must be one of {rules}, got {self.release_rule!r}")
+        object.__setattr__(self, "release_rule", ReleaseRule(self.release_rule))
 
 
 def _state(name: str, action: str | None, guard: str, then: str, description: str, **params: object) -> State:
@@ -98,9 +125,9 @@ def robot_to_human_phases(options: SequenceOptions, *, fetch: bool = True, then:
             State(
                 "wait_for_receiver",
                 (),
-                (Exit(call("receiver_pulling"), "release"),),
+                (Exit(call(options.release_rule.guard), "release"),),
                 Timeout(options.wait_timeout, "retraction"),
-                "wait for the receiver: end-effector speed above alpha while gripping",
+                f"wait for the receiver: {options.release_rule.summary}",
             ),
             _state("release", "release", "gripper_open", "retraction", "open the gripper (release)"),
         ),

@@ -84,6 +84,7 @@ class HandoverRun:
             "stiffness_diagonal": np.diag(self.impedance().stiffness).tolist(),
             "alpha": self.thresholds.alpha,
             "beta": self.thresholds.beta,
+            "release_rule": self.options.release_rule.value,
             "control_rate_hz": self.config.control_rate,
         }
 

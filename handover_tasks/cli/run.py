@@ -20,7 +20,7 @@ from handover_tasks.cli.common import (
     positive_float,
 )
 from handover_tasks.participants import PARTICIPANTS
-from handover_tasks.sequences import SequenceOptions
+from handover_tasks.sequences import ReleaseRule, SequenceOptions
 from handover_tasks.session import HandoverRun, run_handover, write_outputs
 from handover_tasks.tasks import TASKS
 
@@ -71,6 +71,11 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         default=SequenceOptions().grasp_retries,
         help="failed grasp checks retried (default 3)",
     )
+    parser.add_argument(
+        "--release-rule",
+        default=SequenceOptions().release_rule.value,
+        help="when the giving robot lets go: speed (the paper's, default) or pull (speed and a sensed pull)",
+    )
     parser.add_argument("--quiet", action="store_true", help="print only the outcome line")
     parser.set_defaults(handler=handle)
 
@@ -80,6 +85,7 @@ def _choices(arguments: argparse.Namespace) -> HandoverRun:
     backend = one_of("backend", arguments.backend, registered_backends())
     behavior = one_of("behavior", arguments.behavior, BEHAVIORS)
     participant = one_of("participant", arguments.participant or TASKS[task].default_participant, PARTICIPANTS)
+    release_rule = ReleaseRule(one_of("release rule", arguments.release_rule, [rule.value for rule in ReleaseRule]))
     return HandoverRun(
         task=task,
         backend=backend,
@@ -87,7 +93,9 @@ def _choices(arguments: argparse.Namespace) -> HandoverRun:
         participant=participant,
         seed=arguments.seed,
         thresholds=Thresholds(alpha=arguments.alpha, beta=arguments.beta),
-        options=SequenceOptions(wait_timeout=arguments.wait_timeout, grasp_retries=arguments.retries),
+        options=SequenceOptions(
+            wait_timeout=arguments.wait_timeout, grasp_retries=arguments.retries, release_rule=release_rule
+        ),
         stiffness=arguments.stiffness,
         damping_ratio=arguments.damping_ratio,
     )

@@ -68,7 +68,7 @@ def test_a_handover_that_does_not_succeed_exits_one(tmp_path: Path) -> None:
         (["--task", "juggling"], "unknown task 'juggling'; valid tasks: collaborative, human-to-robot, robot-to-human"),
         (["--backend", "havok"], "unknown backend 'havok'; valid backends: mujoco"),
         (["--behavior", "floppy"], "unknown behavior 'floppy'; valid behaviors: compliant, rigid"),
-        (["--participant", "ghost"], "unknown participant 'ghost'; valid participants: absent, giver"),
+        (["--participant", "ghost"], "unknown participant 'ghost'; valid participants: absent, bumper, early-let-go"),
         (["--seed", "-1"], "argument --seed: must be a whole number >= 0, got '-1'"),
         (["--alpha", "nan"], "argument --alpha: must be a positive finite number, got 'nan'"),
         (["--beta", "0"], "argument --beta: must be a number between 0 and 1 (exclusive), got '0'"),

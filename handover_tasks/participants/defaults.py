@@ -1,0 +1,81 @@
+"""The default participants of the three tasks, and the two that exercise the robot's fallbacks."""
+
+from __future__ import annotations
+
+from typing_extensions import override
+
+from fsmcore.geometry import Pose
+from fsmcore.hand_source import SceneView
+from handover_tasks.participants.scripted import (
+    GRIPPER_CLOSING,
+    GRIPPER_OPEN,
+    Script,
+    ScriptedParticipant,
+    placement,
+)
+
+
+class Receiver(ScriptedParticipant):
+    """The default receiver of robot-to-human."""
+
+    name = "receiver"
+    description = "reaches for the offered object once signalled, grasps it and pulls it away"
+    tasks = ("robot-to-human",)
+
+    @override
+    def script(self, view: SceneView) -> Script:
+        yield from self.receive(view)
+
+
+class Giver(ScriptedParticipant):
+    """The default giver of human-to-robot."""
+
+    name = "giver"
+    description = "brings the object into the open gripper and lets go once the gripper has closed"
+    tasks = ("human-to-robot",)
+
+    @override
+    def script(self, view: SceneView) -> Script:
+        yield from self.give(view)
+
+
+class WithdrawingGiver(ScriptedParticipant):
+    """A giver whose first offer fails: the robot's failed-grasp detection and retry."""
+
+    name = "withdrawing-giver"
+    description = "offers the object, pulls it back as the gripper closes, and gives it when signalled again"
+    tasks = ("human-to-robot",)
+
+    @override
+    def script(self, view: SceneView) -> Script:
+        t = self.timing
+        yield from self.wait_until(lambda: view.signal_level() > 0.0 and view.gripper_aperture() >= GRIPPER_OPEN)
+        yield from self.pause(t.reaction)
+        yield from self.reach(lambda: placement(view), t.reach_speed)
+        yield from self.wait_until(lambda: view.gripper_aperture() < GRIPPER_CLOSING)
+        offered = self._pose
+        back = Pose(offered.position + 0.5 * (view.rest_pose.position - offered.position), offered.quaternion)
+        yield from self.reach(lambda: back, 0.8)
+        yield from self.wait_until(lambda: view.signal_level() == 0.0)
+        yield from self.give(view)
+
+
+class Absent(ScriptedParticipant):
+    """The person who never comes: the robot times out."""
+
+    name = "absent"
+    description = "never comes: the hand stays at rest (holding the object if it started with it)"
+
+
+class Partner(ScriptedParticipant):
+    """The default person of the collaborative task."""
+
+    name = "partner"
+    description = "the collaborative task's person: gives the object, then takes it back"
+    tasks = ("collaborative",)
+
+    @override
+    def script(self, view: SceneView) -> Script:
+        yield from self.give(view)
+        yield from self.wait_until(lambda: view.signal_level() == 0.0)
+        yield from self.receive(view)
