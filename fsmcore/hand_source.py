@@ -74,6 +74,10 @@ class SceneView:
         return self._world.holder().robot_holds
 
 
+class HandSourceError(RuntimeError):
+    """A hand source cannot start (a tracker that does not answer, ...); the message says why and what to do."""
+
+
 class HandSource(ABC):
     """Where the hand's motion comes from."""
 
@@ -83,6 +87,9 @@ class HandSource(ABC):
         """Called once before the first tick; may draw from ``rng`` (the episode's seed).
 
         The default does nothing.
+
+        Raises:
+            HandSourceError: when the source cannot deliver (it must leave nothing running).
         """
 
     @abstractmethod
@@ -94,3 +101,7 @@ class HandSource(ABC):
 
     def stop(self) -> None:  # noqa: B027
         """Called once after the last tick, also when the episode aborts; the default does nothing."""
+
+    def report(self) -> dict[str, object]:
+        """Called after ``stop``: what the source has to add to the run's summary; the default adds nothing."""
+        return {}

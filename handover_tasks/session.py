@@ -23,7 +23,8 @@ from fsmcore.runner import EpisodeResult, EpisodeRunner, RunConfig, TickObserver
 from fsmcore.scene import SceneSpec
 from fsmcore.trace import Trace
 from handover_tasks.behaviors import BEHAVIORS
-from handover_tasks.participants import PARTICIPANTS
+from handover_tasks.participants import make_hand_source
+from handover_tasks.participants.recording import samples_from_trace, write_recording
 from handover_tasks.sequences import SequenceOptions
 from handover_tasks.tasks import HANDOVER_POSE, TASKS, targets
 
@@ -36,7 +37,7 @@ class HandoverRun:
         task: a key of ``TASKS``.
         backend: a registered backend name.
         behavior: a key of ``BEHAVIORS``.
-        participant: a key of ``PARTICIPANTS``; None for the task's default.
+        participant: a key of ``PARTICIPANTS``, ``replay:FILE`` or ``leap[:URL]``; None for the task's default.
         seed: draws the participant.
         thresholds: alpha, beta and the rest.
         options: the sequence's open choices.
@@ -96,12 +97,16 @@ def run_handover(
 
     Args:
         run: the choices.
-        hand_source: drives the hand instead of ``run.participant`` (recordings, trackers).
+        hand_source: drives the hand instead of the one ``run.participant`` names.
         observers: see every control tick (viewers, video).
+
+    Raises:
+        HandSourceError: when the hand source cannot start (a tracker that does not answer).
     """
     task = TASKS[run.task]
     spec = run.scene.with_layout(task.layout(run.scene.object))
     compiled = CompiledSequence(task.build(run.options))
+    source = hand_source or make_hand_source(run.participant_name)
     world = make_world(run.backend, spec)
     try:
         robot = Robot(world.robot)
@@ -118,23 +123,31 @@ def run_handover(
             world,
             compiled,
             episode,
-            hand_source or PARTICIPANTS[run.participant_name](),
+            source,
             task.judge(HANDOVER_POSE, run.thresholds),
             HANDOVER_POSE,
             run.config,
             observers=observers,
             seed=run.seed,
         )
-        return runner.run()
+        result = runner.run()
+        result.extra.update(source.report())
+        return result
     finally:
         world.close()
 
 
 def write_outputs(run: HandoverRun, result: EpisodeResult, out: Path) -> list[Path]:
-    """Write ``summary.json`` and ``trace.csv`` into ``out`` (created if needed); return the paths."""
+    """Write ``summary.json``, ``trace.csv`` and ``hand.csv`` into ``out`` (created if needed); return the paths.
+
+    ``hand.csv`` is the hand's commanded motion as a recording (``participants.recording``):
+    ``--participant replay:OUT/hand.csv`` replays the run's person.
+    """
     out.mkdir(parents=True, exist_ok=True)
     summary = out / "summary.json"
     summary.write_text(json.dumps(result.summary(**run.labels()), indent=2) + "\n")
     series = out / "trace.csv"
     result.trace.write_csv(series)
-    return [summary, series]
+    hand = out / "hand.csv"
+    write_recording(hand, samples_from_trace(result.trace))
+    return [summary, series, hand]

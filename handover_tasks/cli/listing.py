@@ -28,7 +28,11 @@ def sections() -> dict[str, dict[str, str]]:
         },
         "backends": {name: entry.description for name, entry in registered_backends().items()},
         "behaviors": dict(DESCRIPTIONS),
-        "participants": {name: cls.description for name, cls in PARTICIPANTS.items()},
+        "participants": {
+            **{name: cls.description for name, cls in PARTICIPANTS.items()},
+            "replay:FILE": "replays a hand recording (every run writes one: OUT/hand.csv; docs/person.md)",
+            "leap[:URL]": "a live hand tracked over the Leap Motion WebSocket protocol (default ws://localhost:6437/v6.json)",
+        },
     }
 
 

@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from fsmcore.episode import Thresholds
+from fsmcore.hand_source import HandSourceError
 from fsmcore.registry import BackendError, registered_backends
 from fsmcore.runner import EpisodeResult
 from fsmcore.trace import Trace
@@ -19,7 +20,7 @@ from handover_tasks.cli.common import (
     one_of,
     positive_float,
 )
-from handover_tasks.participants import PARTICIPANTS
+from handover_tasks.participants import make_hand_source
 from handover_tasks.sequences import ReleaseRule, SequenceOptions
 from handover_tasks.session import HandoverRun, run_handover, write_outputs
 from handover_tasks.tasks import TASKS
@@ -45,7 +46,11 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     )
     parser.add_argument("--backend", default="mujoco", help="physics backend (default mujoco); see 'handover list'")
     parser.add_argument("--behavior", default="rigid", help="rigid (default) or compliant")
-    parser.add_argument("--participant", help="scripted person (default: the task's); see 'handover list'")
+    parser.add_argument(
+        "--participant",
+        help="scripted person (default: the task's; see 'handover list'), replay:FILE or leap[:URL] (live tracker)",
+    )
+    parser.add_argument("--tracker-calibration", type=Path, help="JSON calibration of a live tracker (docs/person.md)")
     parser.add_argument("--seed", type=nonnegative_int, default=0, help="draws the participant (default 0)")
     parser.add_argument("--out", type=Path, help="output folder (default runs/TASK-BEHAVIOR-PARTICIPANT-seedN)")
     parser.add_argument(
@@ -84,7 +89,7 @@ def _choices(arguments: argparse.Namespace) -> HandoverRun:
     task = one_of("task", arguments.task, TASKS)
     backend = one_of("backend", arguments.backend, registered_backends())
     behavior = one_of("behavior", arguments.behavior, BEHAVIORS)
-    participant = one_of("participant", arguments.participant or TASKS[task].default_participant, PARTICIPANTS)
+    participant = arguments.participant or TASKS[task].default_participant
     release_rule = ReleaseRule(one_of("release rule", arguments.release_rule, [rule.value for rule in ReleaseRule]))
     return HandoverRun(
         task=task,
@@ -131,12 +136,14 @@ def handle(arguments: argparse.Namespace) -> int:
     """Run the handover; exit 0 on success, 1 otherwise."""
     try:
         run = _choices(arguments)
+        source = make_hand_source(run.participant_name, arguments.tracker_calibration)
     except ValueError as error:
         raise InputError(str(error)) from None
-    out = arguments.out or Path("runs") / f"{run.task}-{run.behavior}-{run.participant_name}-seed{run.seed}"
+    label = run.participant_name.partition(":")[0]
+    out = arguments.out or Path("runs") / f"{run.task}-{run.behavior}-{label}-seed{run.seed}"
     try:
-        result = run_handover(run)
-    except BackendError as error:
+        result = run_handover(run, source)
+    except (BackendError, HandSourceError) as error:
         raise InputError(str(error)) from None
     if not arguments.quiet:
         print(f"{run.task} · {run.backend} · {run.behavior} · {run.participant_name} · seed {run.seed}")

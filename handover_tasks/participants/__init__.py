@@ -1,8 +1,8 @@
 """The people of a handover: scripted participants, recordings and live trackers.
 
-``PARTICIPANTS`` maps the names ``handover run --participant`` takes to the
-scripted people; ``hand_sources`` resolves the other forms (``replay:FILE``,
-``leap[:URL]``).
+``PARTICIPANTS`` maps names to the scripted people; ``make_hand_source``
+resolves every form ``handover run --participant`` takes (a name,
+``replay:FILE``, ``leap[:URL]``).
 """
 
 from __future__ import annotations
@@ -11,29 +11,18 @@ from handover_tasks.participants.adversarial import Bumper, EarlyLetGo, EarlyPul
 from handover_tasks.participants.defaults import Absent, Giver, Partner, Receiver, WithdrawingGiver
 from handover_tasks.participants.population import POPULATION, Person, Population
 from handover_tasks.participants.scripted import Script, ScriptedParticipant, Timing
-
-PARTICIPANTS: dict[str, type[ScriptedParticipant]] = {
-    cls.name: cls
-    for cls in (
-        Receiver,
-        Giver,
-        WithdrawingGiver,
-        Absent,
-        Partner,
-        Person,
-        EarlyPuller,
-        EarlyLetGo,
-        Bumper,
-        TugAndLetGo,
-        OffCentreGiver,
-    )
-}
-"""Every scripted participant by name."""
-
-ADVERSARIAL: tuple[type[ScriptedParticipant], ...] = (EarlyPuller, EarlyLetGo, Bumper, TugAndLetGo, OffCentreGiver)
+from handover_tasks.participants.sources import (
+    ADVERSARIAL,
+    FORMS,
+    PARTICIPANTS,
+    UnknownParticipantError,
+    is_live,
+    make_hand_source,
+)
 
 __all__ = [
     "ADVERSARIAL",
+    "FORMS",
     "PARTICIPANTS",
     "POPULATION",
     "Absent",
@@ -50,5 +39,8 @@ __all__ = [
     "ScriptedParticipant",
     "Timing",
     "TugAndLetGo",
+    "UnknownParticipantError",
     "WithdrawingGiver",
+    "is_live",
+    "make_hand_source",
 ]

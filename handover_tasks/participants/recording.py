@@ -1,0 +1,195 @@
+"""Hand recordings: the file format that replays a person's hand, from a run or from any tracker.
+
+A recording is a sequence of samples, each the hand's target at one time:
+``t`` (s), the grasp centre's position ``x, y, z`` (m, world frame), its
+orientation as a unit quaternion ``qw, qx, qy, qz`` (scalar first) and the
+finger ``closure`` (0 open .. 1 closed). Two encodings, chosen by the file's
+suffix:
+
+* ``.csv``: a header line ``t,x,y,z,qw,qx,qy,qz,closure`` then one sample per line;
+* ``.jsonl``: one JSON object per line,
+  ``{"t": 0.016, "position": [x, y, z], "orientation": [qw, qx, qy, qz], "closure": 0.0}``
+  (other keys are ignored).
+
+Times must increase from line to line; they are played relative to the first
+sample, which plays at the episode's start. Quaternions need not be unit (they
+are normalised on reading) but must not be zero. Blank lines are skipped. A
+file that breaks any rule is refused with its line and field.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from fsmcore.geometry import Pose, Vector
+from fsmcore.trace import COLUMNS, Trace
+
+FIELDS = ("t", "x", "y", "z", "qw", "qx", "qy", "qz", "closure")
+"""The CSV header, in order."""
+SUFFIXES = (".csv", ".jsonl")
+
+
+class RecordingError(ValueError):
+    """A recording cannot be used; the message names the file, the line and the field."""
+
+
+@dataclass(frozen=True)
+class HandSample:
+    """The hand's target at one time of a recording."""
+
+    t: float
+    pose: Pose
+    closure: float
+
+
+def _problem(path: Path, line: int, field: str | None, message: str) -> RecordingError:
+    where = f"line {line}" + (f", field {field}" if field else "")
+    return RecordingError(f"hand recording {path}: {where}: {message}")
+
+
+def _number(path: Path, line: int, field: str, value: object) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float | str):
+        raise _problem(path, line, field, f"{value!r} is not a number")
+    try:
+        number = float(value)
+    except ValueError:
+        raise _problem(path, line, field, f"{value!r} is not a number") from None
+    if not math.isfinite(number):
+        raise _problem(path, line, field, f"{value!r} is not a finite number")
+    return number
+
+
+def _quaternion(path: Path, line: int, field: str, values: Sequence[float]) -> Vector:
+    quat = np.array(values, dtype=float)
+    length = float(np.linalg.norm(quat))
+    if length < 1e-9:
+        raise _problem(path, line, field, "the orientation quaternion is zero; it must be a rotation (w, x, y, z)")
+    return quat if abs(length - 1.0) < 1e-12 else quat / length
+
+
+class _Samples:
+    """Collects validated samples, refusing times that do not increase."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self.samples: list[HandSample] = []
+
+    def add(self, line: int, t: float, position: Sequence[float], quat: Vector, closure: float) -> None:
+        if not 0.0 <= closure <= 1.0:
+            raise _problem(self.path, line, "closure", f"{closure:g} is outside 0 (open) .. 1 (closed)")
+        if self.samples and t <= self.samples[-1].t:
+            previous = self.samples[-1].t
+            raise _problem(
+                self.path, line, "t", f"{t:g} s is not after the previous sample's {previous:g} s (times must increase)"
+            )
+        self.samples.append(HandSample(t, Pose(np.array(position, dtype=float), quat), closure))
+
+
+def _read_csv(path: Path, lines: list[str]) -> list[HandSample]:
+    collected = _Samples(path)
+    rows = csv.reader(lines)
+    header = [name.strip() for name in next(rows, [])]
+    if tuple(header) != FIELDS:
+        raise _problem(path, 1, None, f"the header must be {','.join(FIELDS)}, got {','.join(header) or 'nothing'}")
+    for index, row in enumerate(rows, start=2):
+        if not row or all(not cell.strip() for cell in row):
+            continue
+        if len(row) != len(FIELDS):
+            raise _problem(path, index, None, f"{len(row)} fields, need {len(FIELDS)} ({','.join(FIELDS)})")
+        values = [_number(path, index, name, cell.strip()) for name, cell in zip(FIELDS, row, strict=True)]
+        collected.add(index, values[0], values[1:4], _quaternion(path, index, "qw..qz", values[4:8]), values[8])
+    return collected.samples
+
+
+def _vector(path: Path, line: int, record: dict[str, object], field: str, size: int) -> list[float]:
+    value = record[field]
+    if not isinstance(value, list) or len(value) != size:
+        raise _problem(path, line, field, f"must be a list of {size} numbers, got {json.dumps(value)}")
+    return [_number(path, line, field, item) for item in value]
+
+
+def _read_jsonl(path: Path, lines: list[str]) -> list[HandSample]:
+    collected = _Samples(path)
+    for index, text in enumerate(lines, start=1):
+        if not text.strip():
+            continue
+        try:
+            record = json.loads(text)
+        except json.JSONDecodeError as error:
+            raise _problem(path, index, None, f"not a JSON object ({error.msg})") from None
+        if not isinstance(record, dict):
+            raise _problem(path, index, None, "not a JSON object")
+        for field in ("t", "position", "orientation", "closure"):
+            if field not in record:
+                raise _problem(path, index, field, "missing")
+        collected.add(
+            index,
+            _number(path, index, "t", record["t"]),
+            _vector(path, index, record, "position", 3),
+            _quaternion(path, index, "orientation", _vector(path, index, record, "orientation", 4)),
+            _number(path, index, "closure", record["closure"]),
+        )
+    return collected.samples
+
+
+def _suffix(path: Path) -> str:
+    suffix = path.suffix.lower()
+    if suffix not in SUFFIXES:
+        raise RecordingError(f"hand recording {path}: unknown format {path.suffix!r}; use {' or '.join(SUFFIXES)}")
+    return suffix
+
+
+def read_recording(path: Path) -> list[HandSample]:
+    """Read and validate a recording.
+
+    Raises:
+        RecordingError: naming the file and, for bad content, the line and field.
+    """
+    suffix = _suffix(path)
+    try:
+        lines = path.read_text().splitlines()
+    except (OSError, UnicodeDecodeError) as error:
+        raise RecordingError(f"hand recording {path}: cannot be read ({error})") from None
+    samples = _read_csv(path, lines) if suffix == ".csv" else _read_jsonl(path, lines)
+    if not samples:
+        raise RecordingError(f"hand recording {path}: has no samples")
+    return samples
+
+
+def write_recording(path: Path, samples: Iterable[HandSample]) -> None:
+    """Write ``samples`` in the format of ``path``'s suffix, with every digit a float has."""
+    suffix = _suffix(path)
+    with path.open("w", newline="") as handle:
+        if suffix == ".csv":
+            writer = csv.writer(handle)
+            writer.writerow(FIELDS)
+            for sample in samples:
+                writer.writerow([repr(value) for value in (sample.t, *sample.pose.to_list(), sample.closure)])
+            return
+        for sample in samples:
+            record = {
+                "t": sample.t,
+                "position": sample.pose.position.tolist(),
+                "orientation": sample.pose.quaternion.tolist(),
+                "closure": sample.closure,
+            }
+            handle.write(json.dumps(record) + "\n")
+
+
+def samples_from_trace(trace: Trace) -> list[HandSample]:
+    """What the hand source commanded at every tick of an episode, as a recording."""
+    start = COLUMNS.index("hand_target_x")
+    rows = trace.series
+    return [
+        HandSample(
+            float(row[0]), Pose(row[start : start + 3].copy(), row[start + 3 : start + 7].copy()), float(row[start + 7])
+        )
+        for row in rows
+    ]
