@@ -106,8 +106,9 @@ def _robot(world: ET.Element, spec: SceneSpec) -> None:
         name="flashlight",
         type="cylinder",
         pos=(half + 0.001, 0.09, 0.09),
-        size=(0.02, 0.002),
+        size=(0.03, 0.002),
         zaxis=(1, 0, 0),
+        material="flashlight",
         rgba="0.2 0.2 0.1 1",
     )
     proximal = _sub(body, "body", name="proximal", pos=robot.arm_mount)
@@ -287,6 +288,19 @@ def scene_xml(spec: SceneSpec) -> str:
         integrator="implicitfast",
         cone="elliptic",
         impratio=10,
+    )
+    assets = _sub(root, "asset")
+    _sub(assets, "material", name="flashlight", emission=0.8)
+    _sub(
+        assets,
+        "texture",
+        name="backdrop",
+        type="skybox",
+        builtin="gradient",
+        rgb1=(0.42, 0.47, 0.55),
+        rgb2=(0.08, 0.09, 0.12),
+        width=256,
+        height=256,
     )
     visual = _sub(root, "visual")
     _sub(visual, "global", offwidth=1280, offheight=720)

@@ -22,6 +22,7 @@ from backends.mujoco import mjcf
 from fsmcore.geometry import Pose, Twist, Vector, cross, mat_to_quat, norm, quat_conj, quat_mul, quat_to_mat
 from fsmcore.interfaces import FreeFlyer, Gripper, Hand, HandCommand, Holder, World
 from fsmcore.scene import SceneSpec
+from fsmcore.view import Camera, FrameRenderer, LiveView
 
 _T = TypeVar("_T")
 
@@ -468,3 +469,15 @@ class MujocoWorld(World):
     @override
     def close(self) -> None:
         """Nothing to release: MuJoCo's model and data are freed with this object."""
+
+    def frame_renderer(self, width: int, height: int, camera: Camera) -> FrameRenderer:
+        """Offscreen frames of this world (``fsmcore.view.Viewable``)."""
+        from backends.mujoco.view import MujocoFrameRenderer
+
+        return MujocoFrameRenderer(self.model, self.data, width, height, camera)
+
+    def live_view(self, camera: Camera) -> LiveView:
+        """MuJoCo's interactive viewer on this world (``fsmcore.view.Viewable``)."""
+        from backends.mujoco.view import MujocoLiveView
+
+        return MujocoLiveView(self.model, self.data, camera)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 from pathlib import Path
 
 from fsmcore.episode import Thresholds
@@ -10,7 +11,9 @@ from fsmcore.hand_source import HandSourceError
 from fsmcore.registry import BackendError, registered_backends
 from fsmcore.runner import EpisodeResult
 from fsmcore.trace import Trace
+from fsmcore.view import ViewUnavailableError
 from handover_tasks.behaviors import BEHAVIORS
+from handover_tasks.cli import viewing
 from handover_tasks.cli.common import (
     EXIT_NOT_SUCCESS,
     EXIT_SUCCESS,
@@ -81,6 +84,7 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         default=SequenceOptions().release_rule.value,
         help="when the giving robot lets go: speed (the paper's, default) or pull (speed and a sensed pull)",
     )
+    viewing.add_arguments(parser)
     parser.add_argument("--quiet", action="store_true", help="print only the outcome line")
     parser.set_defaults(handler=handle)
 
@@ -142,8 +146,9 @@ def handle(arguments: argparse.Namespace) -> int:
     label = run.participant_name.partition(":")[0]
     out = arguments.out or Path("runs") / f"{run.task}-{run.behavior}-{label}-seed{run.seed}"
     try:
-        result = run_handover(run, source)
-    except (BackendError, HandSourceError) as error:
+        with contextlib.ExitStack() as stack:
+            result = run_handover(run, source, viewing.observers(arguments, stack))
+    except (BackendError, HandSourceError, ViewUnavailableError) as error:
         raise InputError(str(error)) from None
     if not arguments.quiet:
         print(f"{run.task} · {run.backend} · {run.behavior} · {run.participant_name} · seed {run.seed}")
@@ -151,5 +156,6 @@ def handle(arguments: argparse.Namespace) -> int:
     print(format_outcome(result))
     paths = write_outputs(run, result, out)
     if not arguments.quiet:
-        print("wrote " + ", ".join(str(path) for path in paths))
+        video = [arguments.video] if arguments.video is not None else []
+        print("wrote " + ", ".join(str(path) for path in [*paths, *video]))
     return EXIT_SUCCESS if result.success else EXIT_NOT_SUCCESS

@@ -1,0 +1,45 @@
+"""The options of ``handover run`` that show the scene: ``--view`` and ``--video``."""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+from pathlib import Path
+
+from fsmcore.runner import TickObserver
+from fsmcore.view import display_available
+from handover_tasks.cli.common import InputError, positive_float
+from handover_tasks.viewing import VIDEO_SUFFIXES, LiveWindow, VideoRecorder
+from handover_tasks.viewing.video import VideoError
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add ``--view``, ``--video`` and ``--video-speed`` to ``parser``."""
+    parser.add_argument(
+        "--view", action="store_true", help="watch the episode in the engine's interactive viewer, in real time"
+    )
+    parser.add_argument(
+        "--video", type=Path, help=f"save the episode: {', '.join(VIDEO_SUFFIXES)} (.png: a strip of key frames)"
+    )
+    parser.add_argument(
+        "--video-speed", type=positive_float, default=1.0, help="simulated seconds per video second (default 1)"
+    )
+
+
+def observers(arguments: argparse.Namespace, stack: contextlib.ExitStack) -> list[TickObserver]:
+    """The observers the options ask for, entered into ``stack`` (which writes and closes them).
+
+    Raises:
+        InputError: for ``--view`` without a display, or a video format that cannot be written.
+    """
+    chosen: list[TickObserver] = []
+    if arguments.view:
+        if not display_available():
+            raise InputError("--view needs a display and DISPLAY is not set; save the episode with --video FILE")
+        chosen.append(stack.enter_context(LiveWindow()))
+    if arguments.video is not None:
+        try:
+            chosen.append(stack.enter_context(VideoRecorder(arguments.video, speed=arguments.video_speed)))
+        except VideoError as error:
+            raise InputError(str(error)) from None
+    return chosen

@@ -1,0 +1,20 @@
+"""Where the default camera looks from: over the person's shoulder, at the handover location."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from fsmcore.view import Camera
+from handover_tasks.tasks import HANDOVER_POSE
+
+LOOK_AT = np.array([-0.05, -0.05, -0.02])
+"""The camera's target, from the handover location (m): a little towards the robot."""
+EYE = np.array([0.85, -0.95, 0.47])
+"""The eye, from the target (m): on the person's side, to their right and above, so that the
+robot's front face with its flashlight, the gripper, the object and the hand are all in view."""
+
+
+def scene_camera() -> Camera:
+    """The camera of the shipped tasks' scene."""
+    target = HANDOVER_POSE.position + LOOK_AT
+    return Camera(target + EYE, target, fov=40.0)
