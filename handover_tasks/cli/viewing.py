@@ -36,10 +36,11 @@ def observers(arguments: argparse.Namespace, stack: contextlib.ExitStack) -> lis
     if arguments.view:
         if not display_available():
             raise InputError("--view needs a display and DISPLAY is not set; save the episode with --video FILE")
-        chosen.append(stack.enter_context(LiveWindow()))
+        chosen.append(stack.enter_context(contextlib.closing(LiveWindow())))
     if arguments.video is not None:
         try:
-            chosen.append(stack.enter_context(VideoRecorder(arguments.video, speed=arguments.video_speed)))
+            video = VideoRecorder(arguments.video, speed=arguments.video_speed)
         except VideoError as error:
             raise InputError(str(error)) from None
+        chosen.append(stack.enter_context(contextlib.closing(video)))
     return chosen

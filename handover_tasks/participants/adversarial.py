@@ -102,10 +102,7 @@ class Bumper(ScriptedParticipant):
         grasp = far_end_grasp(view)
         bump = Pose(grasp.position + self.overshoot * grasp.rotation[:, 0], grasp.quaternion)
         yield from self.reach(lambda: bump, 1.5 * t.reach_speed)
-        back = Pose(bump.position + 0.5 * (view.rest_pose.position - bump.position), bump.quaternion)
-        yield from self.reach(lambda: back, t.reach_speed)
-        yield from self.pause(1.0)
-        yield from self.receive(view)
+        yield from self.try_again(view, withdraw=0.15, wait=1.0)
 
 
 class TugAndLetGo(ScriptedParticipant):
@@ -121,21 +118,13 @@ class TugAndLetGo(ScriptedParticipant):
 
     @override
     def script(self, view: SceneView) -> Script:
-        t = self.timing
-        yield from self.wait_until(lambda: view.signal_level() > 0.0)
-        yield from self.pause(t.reaction)
-        yield from self.approach(lambda: far_end_grasp(view), t.reach_speed)
-        yield from self.grip(1.0)
-        yield from self.wait_until(view.holding, timeout=1.0)
+        yield from self.take_hold(view)
         held = self._pose
         away = view.rest_pose.position - held.position
         tugged = Pose(held.position + self.tug * away / np.linalg.norm(away), held.quaternion)
         yield from self.reach(lambda: tugged, self.tug / self.tug_time, shortest=self.tug_time)
         yield from self.grip(0.0, 0.1)
-        back = Pose(tugged.position + 0.1 * away / np.linalg.norm(away), tugged.quaternion)
-        yield from self.reach(lambda: back, t.reach_speed)
-        yield from self.pause(2.0)
-        yield from self.receive(view)
+        yield from self.try_again(view, withdraw=0.1, wait=2.0)
 
 
 class OffCentreGiver(ScriptedParticipant):
@@ -164,13 +153,4 @@ class OffCentreGiver(ScriptedParticipant):
 
     @override
     def script(self, view: SceneView) -> Script:
-        t = self.timing
-        yield from self.wait_until(lambda: view.signal_level() > 0.0 and view.gripper_aperture() >= GRIPPER_OPEN)
-        yield from self.pause(t.reaction)
-        yield from self.reach(lambda: self.offer(view), t.reach_speed)
-        yield from self.wait_until(view.robot_holding)
-        yield from self.pause(t.let_go_delay)
-        yield from self.grip(0.0)
-        yield from self.wait_until(lambda: not view.holding(), timeout=1.0)
-        rest = view.rest_pose
-        yield from self.reach(lambda: rest, t.reach_speed)
+        yield from self.give(view, lambda: self.offer(view))

@@ -235,23 +235,39 @@ class ScriptedParticipant(HandSource):
             raise RuntimeError(f"participant {self.name!r} was used before start()")
         return self._view
 
-    def receive(self, view: SceneView) -> Script:
-        """Take the object the robot offers and pull it away."""
+    def take_hold(self, view: SceneView) -> Script:
+        """Once signalled, reach for the object the robot offers and grip it."""
         t = self.timing
         yield from self.wait_until(lambda: view.signal_level() > 0.0)
         yield from self.pause(t.reaction)
         yield from self.approach(lambda: far_end_grasp(view), t.reach_speed)
         yield from self.grip(1.0)
         yield from self.wait_until(view.holding, timeout=1.0)
-        target = self.pull_target(view)
-        yield from self.reach(lambda: target, t.pull_speed)
 
-    def give(self, view: SceneView) -> Script:
-        """Bring the object into the open gripper and let go once the gripper has closed on it."""
+    def receive(self, view: SceneView) -> Script:
+        """Take the object the robot offers and pull it away."""
+        yield from self.take_hold(view)
+        target = self.pull_target(view)
+        yield from self.reach(lambda: target, self.timing.pull_speed)
+
+    def try_again(self, view: SceneView, withdraw: float, wait: float) -> Script:
+        """Withdraw the hand ``withdraw`` m towards rest, wait ``wait`` s, then receive as usual."""
+        start = self._pose
+        away = view.rest_pose.position - start.position
+        back = Pose(start.position + withdraw * away / norm(away), start.quaternion)
+        yield from self.reach(lambda: back, self.timing.reach_speed)
+        yield from self.pause(wait)
+        yield from self.receive(view)
+
+    def give(self, view: SceneView, offer: Callable[[], Pose] | None = None) -> Script:
+        """Bring the object into the open gripper and let go once the gripper has closed on it.
+
+        ``offer`` is where the hand goes (default: ``placement``, the object centred in the gripper).
+        """
         t = self.timing
         yield from self.wait_until(lambda: view.signal_level() > 0.0 and view.gripper_aperture() >= GRIPPER_OPEN)
         yield from self.pause(t.reaction)
-        yield from self.approach(lambda: placement(view), t.reach_speed)
+        yield from self.approach(offer or (lambda: placement(view)), t.reach_speed)
         yield from self.wait_until(view.robot_holding)
         yield from self.pause(t.let_go_delay)
         yield from self.grip(0.0)

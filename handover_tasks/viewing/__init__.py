@@ -1,7 +1,7 @@
 """Watching a handover: the interactive window for the person in the loop, and videos of episodes.
 
-Both are ``TickObserver``s that reach the backend through ``fsmcore.view``,
-and context managers: the window closes, and the video is written, on exit.
+Both are ``TickObserver``s that reach the backend through ``fsmcore.view``;
+``close`` (or ``contextlib.closing``) closes the window and writes the video.
 """
 
 from handover_tasks.viewing.camera import scene_camera

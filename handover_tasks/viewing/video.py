@@ -17,7 +17,6 @@ from __future__ import annotations
 import importlib
 import importlib.util
 from pathlib import Path
-from types import TracebackType
 from typing import Any
 
 import numpy as np
@@ -144,11 +143,3 @@ class VideoRecorder:
         for image in self.frames:
             writer.send(np.ascontiguousarray(np.asarray(image.convert("RGB"))))
         writer.close()
-
-    def __enter__(self) -> VideoRecorder:
-        return self
-
-    def __exit__(
-        self, kind: type[BaseException] | None, error: BaseException | None, traceback: TracebackType | None
-    ) -> None:
-        self.close()

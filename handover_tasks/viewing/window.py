@@ -5,7 +5,6 @@ from __future__ import annotations
 import logging
 import time
 from collections.abc import Callable
-from types import TracebackType
 
 from fsmcore.episode import Episode
 from fsmcore.view import Camera, LiveView, live_view
@@ -71,11 +70,3 @@ class LiveWindow:
         if self._view is not None:
             self._view.close()
             self._view = None
-
-    def __enter__(self) -> LiveWindow:
-        return self
-
-    def __exit__(
-        self, kind: type[BaseException] | None, error: BaseException | None, traceback: TracebackType | None
-    ) -> None:
-        self.close()

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import functools
 
+import numpy as np
 import pytest
 
 from fsmcore.interfaces import Holder
@@ -41,6 +42,12 @@ def holder_at(result: EpisodeResult, t: float) -> int:
     return int(result.trace.column("holder")[times <= t][-1])
 
 
+def nobody_holds_it_after(result: EpisodeResult, t: float, settle: float = 1.0) -> bool:
+    """From ``settle`` s after ``t`` to the end, the object floats free: neither grasper holds it."""
+    times = result.trace.column("t")
+    return bool(np.all(result.trace.column("holder")[times >= t + settle] == HOLDER_CODES["none"]))
+
+
 def release_time(result: EpisodeResult) -> float:
     entry = result.trace.first("release")
     assert entry is not None, f"no release in {result.trace.event_names()}"
@@ -50,8 +57,9 @@ def release_time(result: EpisodeResult) -> float:
 @pytest.mark.parametrize("behavior", BEHAVIORS)
 def test_speed_only_release_drops_the_object_when_the_person_bumps_the_gripper(behavior: str) -> None:
     result = episode("robot-to-human", "bumper", behavior, ReleaseRule.SPEED)
-    assert holder_at(result, release_time(result)) == HOLDER_CODES["robot"], "released with nobody else holding"
-    assert result.object_lost
+    released = release_time(result)
+    assert holder_at(result, released) == HOLDER_CODES["robot"], "released with nobody else holding"
+    assert nobody_holds_it_after(result, released)
     assert result.holder_at_end is Holder.NONE
     assert result.outcome is Outcome.FAILED
 
@@ -68,7 +76,7 @@ def test_pull_release_ignores_the_bump_and_gives_the_object_to_the_person(behavi
 
 def test_speed_only_release_drops_the_object_when_the_person_tugs_the_compliant_robot_and_lets_go() -> None:
     result = episode("robot-to-human", "tug-and-let-go", "compliant", ReleaseRule.SPEED)
-    assert result.object_lost
+    assert nobody_holds_it_after(result, release_time(result))
     assert result.holder_at_end is Holder.NONE
     assert result.outcome is Outcome.FAILED
 

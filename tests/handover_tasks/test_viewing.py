@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+from contextlib import closing
 from pathlib import Path
 
 import numpy as np
@@ -70,9 +71,9 @@ def test_a_world_without_the_capability_says_which_backend_cannot_render() -> No
 def test_an_episode_is_saved_as_an_animation_a_video_and_a_strip(tmp_path: Path) -> None:
     gif, mp4, strip = tmp_path / "run.gif", tmp_path / "run.mp4", tmp_path / "run.png"
     with (
-        VideoRecorder(gif, speed=8.0, size=(160, 96)) as animation,
-        VideoRecorder(mp4, speed=20.0, size=(160, 96)) as video,
-        VideoRecorder(strip, size=(160, 96)) as stills,
+        closing(VideoRecorder(gif, speed=8.0, size=(160, 96))) as animation,
+        closing(VideoRecorder(mp4, speed=20.0, size=(160, 96))) as video,
+        closing(VideoRecorder(strip, size=(160, 96))) as stills,
     ):
         result = run_handover(HandoverRun(task="human-to-robot"), observers=[animation, video, stills])
     frames = int(result.sim_time / 0.8) + 1
@@ -155,7 +156,7 @@ def test_the_live_window_paces_the_episode_to_the_wall_clock_and_lets_it_go_on_w
             self.now = 0.0
 
     tick = Tick()
-    with LiveWindow(clock=lambda: wall[0], sleep=sleep) as window:
+    with closing(LiveWindow(clock=lambda: wall[0], sleep=sleep)) as window:
         for index in range(80):
             tick.now = index / 62.5
             window.on_tick(tick)  # type: ignore[arg-type]
