@@ -10,11 +10,12 @@ episodes, the success rate, the mean simulated duration of the successful
 ones, and the failures by cause, read from each
 episode's physics and events: ``object lost`` (it floated away from both
 graspers), ``timeout in STATE`` (the robot gave up waiting there),
-``never finished`` (the episode's time budget ran out), ``held by WHO`` (the
-sequence ended with the object in the wrong hands), ``aborted: WHY``.
+``never finished`` (the episode's time budget ran out), ``object floating
+free`` (nobody holds it at the end, but it is still within reach), ``held by
+WHO`` (the sequence ended with the object in the wrong hands), ``aborted: WHY``.
 
 Usage: ``python benchmarks/participants.py [--people N] [--seeds M] [--jobs J]``
-(the defaults, 20 people and 5 seeds, take about 8 minutes on one core).
+(the defaults, 20 people and 5 seeds, 340 episodes, take about 5 minutes with ``--jobs 2``).
 """
 
 from __future__ import annotations
@@ -63,7 +64,8 @@ def cause(result: EpisodeResult) -> str:
         return "aborted: " + result.reason.split(":")[0]
     failed = [reason for reason in result.verdict.reasons if reason.startswith("FAILED")]
     if failed and "held by" in failed[0]:
-        return "held by " + failed[0].split("held by ")[1].split(" ")[0]
+        holder = failed[0].split("held by ")[1].split(" ")[0]
+        return "object floating free" if holder == "none" else f"held by {holder}"
     return "failed: " + (failed[0].removeprefix("FAILED ") if failed else result.reason)
 
 
