@@ -15,7 +15,7 @@ free`` (nobody holds it at the end, but it is still within reach), ``held by
 WHO`` (the sequence ended with the object in the wrong hands), ``aborted: WHY``.
 
 Usage: ``python benchmarks/participants.py [--people N] [--seeds M] [--jobs J]``
-(the defaults, 20 people and 5 seeds, 340 episodes, take about 5 minutes with ``--jobs 2``).
+(the defaults, 20 people and 5 seeds, 340 episodes, take about 7 minutes with ``--jobs 2``).
 """
 
 from __future__ import annotations

@@ -333,7 +333,7 @@ def estimated_pull(episode: Episode) -> float:
 
 
 @CATALOG.guard(needs_ic=True)
-def receiver_pulling_away(episode: Episode, force: float = 2.0, dwell: float = 0.2) -> bool:
+def receiver_pulling_away(episode: Episode, force: float = 2.0, dwell: float = 0.3) -> bool:
     """Safer release: the paper's rule (gripping, faster than alpha) once a pull above ``force`` N lasted ``dwell`` s.
 
     The pull is ``estimated_pull``: the external force on the end-effector

@@ -35,6 +35,7 @@ from backends.pybullet.servos import FingerBank, ServoBank
 from fsmcore.geometry import Pose, Twist, Vector, cross, norm, quat_to_mat
 from fsmcore.interfaces import FreeFlyer, Gripper, Hand, HandCommand, Holder, World
 from fsmcore.scene import SceneSpec
+from fsmcore.view import Camera, FrameRenderer, LiveView
 
 _T = TypeVar("_T")
 
@@ -473,3 +474,15 @@ class PybulletWorld(World):
     def close(self) -> None:
         if pb.isConnected(physicsClientId=self.client):
             pb.disconnect(physicsClientId=self.client)
+
+    def frame_renderer(self, width: int, height: int, camera: Camera) -> FrameRenderer:
+        """TinyRenderer frames of this world (``fsmcore.view.Viewable``)."""
+        from backends.pybullet.view import PybulletFrameRenderer
+
+        return PybulletFrameRenderer(self, width, height, camera)
+
+    def live_view(self, camera: Camera) -> LiveView:
+        """PyBullet's GUI on a mirror of this world (``fsmcore.view.Viewable``)."""
+        from backends.pybullet.view import PybulletLiveView
+
+        return PybulletLiveView(self, camera)

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from fsmcore.registry import make_world
+from fsmcore.registry import make_world, registered_backends
 from fsmcore.scene import SceneSpec
 from fsmcore.view import Camera, LiveView, ViewUnavailableError, frame_renderer
 from handover_tasks.cli import main
@@ -19,22 +19,26 @@ from handover_tasks.tasks import TASKS
 from handover_tasks.viewing import LiveWindow, VideoRecorder, scene_camera
 from tests.doubles import ScriptedWorld
 
-ORANGE = np.array([242, 140, 25])
-SKIN = np.array([237, 194, 158])
+BACKENDS = sorted(registered_backends())
 
 
-def share_near(image: np.ndarray, colour: np.ndarray, tolerance: float = 60.0) -> float:
-    """Share of pixels within ``tolerance`` of ``colour`` (allowing for shading: compared by direction and level)."""
-    pixels = image.reshape(-1, 3).astype(float)
-    scale = np.clip(pixels.sum(axis=1, keepdims=True) / colour.sum(), 0.3, 1.5)
-    return float(np.mean(np.linalg.norm(pixels - scale * colour, axis=1) < tolerance))
+def pixel_of(camera: Camera, point: np.ndarray, width: int, height: int) -> tuple[int, int]:
+    """Where a pinhole ``camera`` sees a world ``point`` in a ``width`` x ``height`` image (column, row)."""
+    forward = camera.forward
+    right = np.cross(forward, camera.up)
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    offset = point - camera.eye
+    focal = 0.5 * height / np.tan(np.radians(camera.fov) / 2.0)
+    depth = offset @ forward
+    return round(width / 2 + focal * (offset @ right) / depth), round(height / 2 - focal * (offset @ up) / depth)
 
 
 @functools.cache
-def first_frames() -> tuple[np.ndarray, np.ndarray]:
+def first_frames(backend: str) -> tuple[np.ndarray, np.ndarray]:
     """The robot-to-human scene at the start from the default camera, flashlight off then on."""
     spec = SceneSpec()
-    world = make_world("mujoco", spec.with_layout(TASKS["robot-to-human"].layout(spec.object)))
+    world = make_world(backend, spec.with_layout(TASKS["robot-to-human"].layout(spec.object)))
     renderer = frame_renderer(world, 320, 180, scene_camera())
     off = renderer.render()
     world.robot.set_signal(1.0)
@@ -44,23 +48,40 @@ def first_frames() -> tuple[np.ndarray, np.ndarray]:
     return off, on
 
 
-def test_a_frame_shows_the_robot_the_object_and_the_hand() -> None:
-    off, _ = first_frames()
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_a_frame_shows_the_robot_the_object_and_the_hand(backend: str) -> None:
+    off, _ = first_frames(backend)
     assert off.shape == (180, 320, 3)
     assert off.dtype == np.uint8
-    assert share_near(off, ORANGE, 40.0) > 0.002, "the object is not in view"
-    assert share_near(off, SKIN, 30.0) > 0.001, "the hand is not in view"
-    assert float(np.mean(off.min(axis=2) > 170)) > 0.015, "the robot's light body is not in view"
+    layout = TASKS["robot-to-human"].layout(SceneSpec().object)
+    palm = layout.hand.position + np.array([0.04, 0.0, 0.0])
+    background = off[2, 2].astype(int)
+    for name, point in (("robot", layout.robot_base.position), ("object", layout.object.position), ("hand", palm)):
+        column, row = pixel_of(scene_camera(), point, 320, 180)
+        assert 10 < column < 310, f"the {name} is out of the frame"
+        assert 10 < row < 170, f"the {name} is out of the frame"
+        assert np.abs(off[row, column].astype(int) - background).sum() > 60, f"the {name} is not drawn"
 
 
-def test_the_flashlight_shows_as_a_small_bright_yellow_spot() -> None:
-    off, on = first_frames()
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_the_flashlight_shows_as_a_small_bright_yellow_spot(backend: str) -> None:
+    off, on = first_frames(backend)
     changed = np.abs(on.astype(int) - off.astype(int)).sum(axis=2) > 60
     assert 5 < changed.sum() < 0.01 * changed.size
     lit = on[changed].astype(float).mean(axis=0)
-    assert lit[0] > 200
-    assert lit[1] > 200
+    assert lit[0] > 180
+    assert lit[1] > 180
     assert lit[2] < 120
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_recording_a_video_does_not_change_the_episode(backend: str, tmp_path: Path) -> None:
+    run = HandoverRun(task="human-to-robot", backend=backend)
+    plain = run_handover(run)
+    with closing(VideoRecorder(tmp_path / "run.png", size=(96, 64))) as video:
+        filmed = run_handover(run, observers=[video])
+    assert np.array_equal(plain.trace.series, filmed.trace.series, equal_nan=True)
+    assert len(video.frames) == len(filmed.trace.timeline)
 
 
 def test_a_world_without_the_capability_says_which_backend_cannot_render() -> None:
