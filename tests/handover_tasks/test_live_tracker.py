@@ -6,6 +6,7 @@ import functools
 import json
 import logging
 import socket
+import time
 from pathlib import Path
 
 import numpy as np
@@ -84,9 +85,9 @@ def test_a_tracker_that_dies_leaves_the_hand_still_and_the_robot_times_out(caplo
     assert lost[0]["from_s"] == pytest.approx(5.0, abs=0.02)
     assert lost[0]["to_s"] is None
     target = result.trace.series[:, COLUMNS.index("hand_target_x") : COLUMNS.index("hand_target_closure") + 1]
-    after = result.trace.column("t") >= 5.02
+    after = result.trace.column("t") >= 5.0
     assert np.all(target[after] == target[after][0])
-    assert "hand tracking lost at t=4.992 s: the tracker connection is closed" in caplog.text
+    assert "hand tracking lost at t=5.008 s: the tracker connection is closed" in caplog.text
 
 
 class FakeView:
@@ -113,7 +114,8 @@ def frames_moving_along_x(times: np.ndarray, hands: np.ndarray) -> list[TrackedF
     return frames
 
 
-def drive(source: LeapHandSource, ticks: int) -> list[float]:
+def drive(source: LeapHandSource, ticks: int, tick_wall: float = 0.0) -> list[float]:
+    """The hand's commanded x at each of ``ticks`` ticks, each taking ``tick_wall`` s of wall time besides."""
     view = FakeView()
     source.start(view, np.random.default_rng(0))  # type: ignore[arg-type]
     positions = []
@@ -121,6 +123,7 @@ def drive(source: LeapHandSource, ticks: int) -> list[float]:
         for tick in range(ticks):
             view.time = tick / 62.5
             positions.append(float(source.command(view).pose.position[0]))  # type: ignore[arg-type]
+            time.sleep(tick_wall)
     finally:
         source.stop()
     return positions
@@ -144,12 +147,14 @@ def test_a_hand_out_of_view_holds_still_until_it_comes_back() -> None:
 
 
 def test_a_live_session_that_falls_behind_skips_to_the_newest_frame() -> None:
+    """Ticks three times slower than real time against a tracker in real time: the hand keeps up with the person."""
     times = np.arange(0.0, 3.0, 0.01)
-    with FramePlayback(frames_moving_along_x(times, np.ones_like(times, dtype=bool))) as server:
+    with FramePlayback(frames_moving_along_x(times, np.ones_like(times, dtype=bool)), realtime=True) as server:
         source = LeapHandSource(server.url, timing=LiveTiming(max_lag=0.1, pace_when_lost=False, frame_timeout=0.5))
-        x = drive(source, 20)
+        x = drive(source, 20, tick_wall=0.048)
     assert source.report()["tracker"]["frames_skipped_to_keep_up"] > 0  # type: ignore[index]
-    assert x[-1] == pytest.approx(Layout().hand.position[0] - 0.1 * 2.99, abs=1e-9)
+    simulated = 19 / 62.5
+    assert x[-1] < Layout().hand.position[0] - 0.1 * 2.0 * simulated, "the hand lags the person's"
 
 
 def free_port() -> int:

@@ -255,8 +255,8 @@ class LeapHandSource(HandSource):
                         used = True
                     if frames:
                         return Tracking.TRACKED
-                elif not queue.connected:
-                    return Tracking.DISCONNECTED
+                if not queue.connected:
+                    return Tracking.TRACKED if used else Tracking.DISCONNECTED
                 remaining = deadline - self._clock()
                 if remaining <= 0.0 or not queue.ready.wait(remaining):
                     return Tracking.TRACKED if used else Tracking.STALLED
