@@ -87,9 +87,10 @@ def _body(parent: ET.Element, link: Link) -> None:
                 name=site.name,
                 type="cylinder",
                 pos=site.position,
-                size=(0.02, 0.002),
+                size=(0.03, 0.002),
                 zaxis=(1, 0, 0),
                 rgba="0.2 0.2 0.1 1",
+                material="flashlight",
             )
         elif site.name == RANGE_SITE:
             _sub(body, "site", name=site.name, pos=site.position, zaxis=(1, 0, 0), size=(0.002,))
@@ -155,6 +156,19 @@ def scene_xml(model: Model, timestep: float) -> str:
         integrator="implicitfast",
         cone="elliptic",
         impratio=10,
+    )
+    assets = _sub(root, "asset")
+    _sub(assets, "material", name="flashlight", emission=0.8)
+    _sub(
+        assets,
+        "texture",
+        name="backdrop",
+        type="skybox",
+        builtin="gradient",
+        rgb1=(0.42, 0.47, 0.55),
+        rgb2=(0.08, 0.09, 0.12),
+        width=256,
+        height=256,
     )
     visual = _sub(root, "visual")
     _sub(visual, "global", offwidth=1280, offheight=720)

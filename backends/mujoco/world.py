@@ -32,6 +32,7 @@ from fsmcore.geometry import (
 )
 from fsmcore.interfaces import FreeFlyer, Gripper, Hand, HandCommand, Holder, World
 from fsmcore.scene import SceneSpec
+from fsmcore.view import Camera, FrameRenderer, LiveView
 
 _T = TypeVar("_T")
 
@@ -489,3 +490,15 @@ class MujocoWorld(World):
     @override
     def close(self) -> None:
         """Nothing to release: MuJoCo's model and data are freed with this object."""
+
+    def frame_renderer(self, width: int, height: int, camera: Camera) -> FrameRenderer:
+        """Offscreen frames of this world (``fsmcore.view.Viewable``)."""
+        from backends.mujoco.view import MujocoFrameRenderer
+
+        return MujocoFrameRenderer(self.model, self.data, width, height, camera)
+
+    def live_view(self, camera: Camera) -> LiveView:
+        """MuJoCo's interactive viewer on this world (``fsmcore.view.Viewable``)."""
+        from backends.mujoco.view import MujocoLiveView
+
+        return MujocoLiveView(self.model, self.data, camera)

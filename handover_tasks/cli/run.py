@@ -10,16 +10,20 @@ state highlighted, whenever the state changes.
 from __future__ import annotations
 
 import argparse
+import contextlib
 from pathlib import Path
 
 from fsmcore.diagrams import GraphvizNotInstalledError, LiveDiagram
 from fsmcore.episode import Thresholds
+from fsmcore.hand_source import HandSourceError
 from fsmcore.primitives import CATALOG
 from fsmcore.registry import BackendError, registered_backends
 from fsmcore.runner import EpisodeResult
 from fsmcore.trace import Trace
 from fsmcore.validation import compile_checked
+from fsmcore.view import ViewUnavailableError
 from handover_tasks.behaviors import BEHAVIORS
+from handover_tasks.cli import viewing
 from handover_tasks.cli.common import (
     EXIT_NOT_SUCCESS,
     EXIT_SUCCESS,
@@ -29,9 +33,9 @@ from handover_tasks.cli.common import (
     one_of,
     positive_float,
 )
-from handover_tasks.participants import PARTICIPANTS
+from handover_tasks.participants import make_hand_source
 from handover_tasks.sequence_files import load
-from handover_tasks.sequences import SequenceOptions
+from handover_tasks.sequences import ReleaseRule, SequenceOptions
 from handover_tasks.session import HandoverRun, run_handover, write_outputs
 from handover_tasks.tasks import TASKS
 
@@ -62,7 +66,11 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     )
     parser.add_argument("--backend", default="mujoco", help="physics backend (default mujoco); see 'handover list'")
     parser.add_argument("--behavior", default="rigid", help="rigid (default) or compliant")
-    parser.add_argument("--participant", help="scripted person (default: the task's); see 'handover list'")
+    parser.add_argument(
+        "--participant",
+        help="scripted person (default: the task's; see 'handover list'), replay:FILE or leap[:URL] (live tracker)",
+    )
+    parser.add_argument("--tracker-calibration", type=Path, help="JSON calibration of a live tracker (docs/person.md)")
     parser.add_argument("--seed", type=nonnegative_int, default=0, help="draws the participant (default 0)")
     parser.add_argument("--out", type=Path, help="output folder (default runs/TASK-BEHAVIOR-PARTICIPANT-seedN)")
     parser.add_argument(
@@ -81,6 +89,12 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     parser.add_argument(
         "--retries", type=nonnegative_int, help="failed grasp checks retried (default 3; shipped tasks only)"
     )
+    parser.add_argument(
+        "--release-rule",
+        default=SequenceOptions().release_rule.value,
+        help="when the giving robot lets go: speed (the paper's, default) or pull (speed and a sensed pull)",
+    )
+    viewing.add_arguments(parser)
     parser.add_argument("--quiet", action="store_true", help="print only the outcome line")
     parser.set_defaults(handler=handle)
 
@@ -94,7 +108,8 @@ def _choices(arguments: argparse.Namespace) -> HandoverRun:
     task = one_of("task", (loaded.task if loaded else arguments.task) or DEFAULT_TASK, TASKS)
     backend = one_of("backend", arguments.backend, registered_backends())
     behavior = one_of("behavior", arguments.behavior, BEHAVIORS)
-    participant = one_of("participant", arguments.participant or TASKS[task].default_participant, PARTICIPANTS)
+    participant = arguments.participant or TASKS[task].default_participant
+    release_rule = ReleaseRule(one_of("release rule", arguments.release_rule, [rule.value for rule in ReleaseRule]))
     if loaded and (arguments.wait_timeout is not None or arguments.retries is not None):
         raise InputError("--wait-timeout and --retries apply to the shipped tasks; a sequence file declares its own")
     given = {name: getattr(arguments, name) for name in ("alpha", "beta") if getattr(arguments, name) is not None}
@@ -110,6 +125,7 @@ def _choices(arguments: argparse.Namespace) -> HandoverRun:
         options=SequenceOptions(
             wait_timeout=arguments.wait_timeout or defaults.wait_timeout,
             grasp_retries=defaults.grasp_retries if arguments.retries is None else arguments.retries,
+            release_rule=release_rule,
         ),
         stiffness=arguments.stiffness or (document.stiffness if document else None),
         damping_ratio=arguments.damping_ratio or (document.damping_ratio if document else None),
@@ -156,13 +172,16 @@ def handle(arguments: argparse.Namespace) -> int:
     try:
         run = _choices(arguments)
         observers = [_live_diagram(run, arguments.live_diagram)] if arguments.live_diagram else []
+        source = make_hand_source(run.participant_name, arguments.tracker_calibration)
     except ValueError as error:
         raise InputError(str(error)) from None
     name = run.declaration().name
-    out = arguments.out or Path("runs") / f"{name}-{run.behavior}-{run.participant_name}-seed{run.seed}"
+    label = run.participant_name.partition(":")[0]
+    out = arguments.out or Path("runs") / f"{name}-{run.behavior}-{label}-seed{run.seed}"
     try:
-        result = run_handover(run, observers=observers)
-    except BackendError as error:
+        with contextlib.ExitStack() as stack:
+            result = run_handover(run, source, [*observers, *viewing.observers(arguments, stack)])
+    except (BackendError, HandSourceError, ViewUnavailableError) as error:
         raise InputError(str(error)) from None
     if not arguments.quiet:
         print(f"{name} · {run.backend} · {run.behavior} · {run.participant_name} · seed {run.seed}")
@@ -170,5 +189,6 @@ def handle(arguments: argparse.Namespace) -> int:
     print(format_outcome(result))
     paths = write_outputs(run, result, out)
     if not arguments.quiet:
-        print("wrote " + ", ".join(str(path) for path in paths))
+        video = [arguments.video] if arguments.video is not None else []
+        print("wrote " + ", ".join(str(path) for path in [*paths, *video]))
     return EXIT_SUCCESS if result.success else EXIT_NOT_SUCCESS

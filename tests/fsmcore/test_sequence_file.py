@@ -197,7 +197,8 @@ def test_validation_problems_are_reported_at_the_line_of_the_element() -> None:
         " is a state, phase or terminal, looked up in the enclosing phases first, then from the top",
         "seq.yaml:22: state 'transfer.release': unknown guard 'gripper_opn' (did you mean 'gripper_open'?); the"
         " catalog's guards are: always, arrived, arrived_holding, closed_empty, elapsed, grasp_failed, grasp_held,"
-        " grasp_ok, gripper_closed, gripper_open, ic_off, ic_on, object_placed, receiver_pulling, signalled",
+        " grasp_ok, gripper_closed, gripper_open, ic_off, ic_on, object_placed, receiver_pulling,"
+        " receiver_pulling_away, signalled",
     ]
 
 
