@@ -69,24 +69,29 @@ class Grasps:
         self.latches = {grasper: GraspLatch(capacities[grasper]) for grasper in GRASPERS}
         self._pads = pads
         self.loads = dict.fromkeys(GRASPERS, 0.0)
-        self._touching: frozenset[str] = frozenset()
+        self._holds = dict.fromkeys(GRASPERS, False)
+        self._holder = Holder.NONE
 
     def touching(self, pads: frozenset[str]) -> None:
         """Record the pads in contact with the object now."""
-        self._touching = pads
+        self._holds = {
+            grasper: all(pad in pads for pad, owner in self._pads.items() if owner == grasper) for grasper in GRASPERS
+        }
+        robot, human = self._holds["robot"], self._holds["human"]
+        if robot and human:
+            self._holder = Holder.BOTH
+        elif robot:
+            self._holder = Holder.ROBOT
+        else:
+            self._holder = Holder.HUMAN if human else Holder.NONE
 
     def holds(self, grasper: str) -> bool:
         """Both pads of ``grasper`` touch the object."""
-        return all(pad in self._touching for pad, owner in self._pads.items() if owner == grasper)
+        return self._holds[grasper]
 
     def holder(self) -> Holder:
         """Who holds the object, from the contacts alone."""
-        robot, human = self.holds("robot"), self.holds("human")
-        if robot and human:
-            return Holder.BOTH
-        if robot:
-            return Holder.ROBOT
-        return Holder.HUMAN if human else Holder.NONE
+        return self._holder
 
     def update(self, squeezing: dict[str, bool]) -> tuple[list[str], list[str]]:
         """Run each latch on the latest contacts and loads.

@@ -2,8 +2,10 @@
 
 Quaternions are scalar-first ``(w, x, y, z)``, as in MuJoCo; backends whose
 engine uses another order convert at their boundary. Every function takes and
-returns plain ``numpy`` arrays so that the controllers can run at the control
-rate without allocation-heavy wrapper objects.
+returns plain ``numpy`` arrays. They run at every control tick on 3- and
+4-vectors, where numpy's per-operation cost dominates, so the arithmetic is
+done on Python floats (``tolist``) and only the result is an array: about a
+third of the time of the same formula on numpy scalars.
 """
 
 from __future__ import annotations
@@ -45,8 +47,8 @@ def normalize_quat(quat: Vector) -> Vector:
 
 def quat_mul(a: Vector, b: Vector) -> Vector:
     """Hamilton product ``a * b`` (apply ``b`` first, then ``a``)."""
-    aw, ax, ay, az = a
-    bw, bx, by, bz = b
+    aw, ax, ay, az = a.tolist()
+    bw, bx, by, bz = b.tolist()
     return np.array(
         [
             aw * bw - ax * bx - ay * by - az * bz,
@@ -64,7 +66,7 @@ def quat_conj(quat: Vector) -> Vector:
 
 def quat_to_mat(quat: Vector) -> Vector:
     """Rotation matrix of a unit quaternion."""
-    w, x, y, z = quat
+    w, x, y, z = quat.tolist()
     return np.array(
         [
             [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
@@ -94,20 +96,19 @@ def mat_to_quat(mat: Vector) -> Vector:
 
 def quat_from_axis_angle(axis: Vector, angle: float) -> Vector:
     """Rotation of ``angle`` radians about ``axis`` (normalised here)."""
-    axis = np.asarray(axis, dtype=float)
-    axis = axis / norm(axis)
-    half = 0.5 * angle
-    return np.concatenate(([math.cos(half)], math.sin(half) * axis))
+    x, y, z = np.asarray(axis, dtype=float).tolist()
+    scale = math.sin(0.5 * angle) / math.sqrt(x * x + y * y + z * z)
+    return np.array([math.cos(0.5 * angle), x * scale, y * scale, z * scale])
 
 
 def rotation_vector(quat: Vector) -> Vector:
     """Axis times angle (radians, in [0, pi]) of a unit quaternion."""
-    q = quat if quat[0] >= 0.0 else -quat
-    sin_half = norm(q[1:])
-    if sin_half < 1e-12:
-        return 2.0 * q[1:]
-    angle = 2.0 * math.atan2(sin_half, q[0])
-    return q[1:] * (angle / sin_half)
+    w, x, y, z = quat.tolist()
+    if w < 0.0:
+        w, x, y, z = -w, -x, -y, -z
+    sin_half = math.sqrt(x * x + y * y + z * z)
+    scale = 2.0 if sin_half < 1e-12 else 2.0 * math.atan2(sin_half, w) / sin_half
+    return np.array([x * scale, y * scale, z * scale])
 
 
 def orientation_error(target: Vector, current: Vector) -> Vector:
@@ -132,8 +133,8 @@ def norm(v: Vector) -> float:
 
 def cross(a: Vector, b: Vector) -> Vector:
     """Cross product of two 3-vectors (``numpy.cross`` costs tens of microseconds)."""
-    a0, a1, a2 = a
-    b0, b1, b2 = b
+    a0, a1, a2 = a.tolist()
+    b0, b1, b2 = b.tolist()
     return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
 
 

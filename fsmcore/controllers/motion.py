@@ -154,24 +154,29 @@ class PoseTracker:
     def __init__(self, mass: float, body_inertia: Vector, gains: TrackingGains) -> None:
         self._mass = mass
         self._body_inertia = body_inertia
-        self._kp = gains.linear_frequency**2
-        self._kd = 2.0 * gains.linear_frequency
-        self._kp_rot = gains.angular_frequency**2
-        self._kd_rot = 2.0 * gains.angular_frequency
+        linear, angular = gains.linear_frequency, gains.angular_frequency
+        # Rows weigh [reference acceleration, error, rate error] of translation and of rotation.
+        self._gains = np.array([[1.0, linear**2, 2.0 * linear], [1.0, angular**2, 2.0 * angular]])[:, None, :]
 
     def wrench(self, reference: Reference, pose: Pose, twist: Twist) -> tuple[Vector, Vector]:
-        """Body force and world-frame torque that steer ``pose``/``twist`` onto ``reference``."""
-        linear = (
-            reference.linear_acceleration
-            + self._kp * (reference.pose.position - pose.position)
-            + self._kd * (reference.twist.linear - twist.linear)
+        """Body force and world-frame torque that steer ``pose``/``twist`` onto ``reference``.
+
+        Runs at every control tick on 3-vectors, where each numpy operation costs
+        about a microsecond: the linear and angular terms are taken in one product.
+        """
+        stacked = np.array(
+            (
+                reference.linear_acceleration,
+                reference.pose.position - pose.position,
+                reference.twist.linear - twist.linear,
+                reference.angular_acceleration,
+                orientation_error(reference.pose.quaternion, pose.quaternion),
+                reference.twist.angular - twist.angular,
+            )
         )
-        angular = (
-            reference.angular_acceleration
-            + self._kp_rot * orientation_error(reference.pose.quaternion, pose.quaternion)
-            + self._kd_rot * (reference.twist.angular - twist.angular)
-        )
+        linear, angular = (self._gains @ stacked.reshape(2, 3, 3))[:, 0, :]
         rotation = quat_to_mat(pose.quaternion)
-        inertia = rotation @ self._body_inertia @ rotation.T
-        torque = inertia @ angular + cross(twist.angular, inertia @ twist.angular)
+        # I_world [alpha, omega] = R I_body R^T [alpha, omega], both at once.
+        inertial = rotation @ (self._body_inertia @ (rotation.T @ np.column_stack((angular, twist.angular))))
+        torque = inertial[:, 0] + cross(twist.angular, inertial[:, 1])
         return self._mass * linear, torque
