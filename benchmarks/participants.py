@@ -61,6 +61,9 @@ def cause(result: EpisodeResult) -> str:
             return "timeout in " + result.reason.removeprefix("timed out in ").split(" after ")[0]
         return "never finished"
     if result.outcome is Outcome.ABORTED:
+        timeline = result.trace.timeline
+        if timeline[-1].state == "aborted" and len(timeline) > 1:
+            return f"aborted in {timeline[-2].state}" + (" (timed out)" if "on timeout" in result.reason else "")
         return "aborted: " + result.reason.split(":")[0]
     failed = [reason for reason in result.verdict.reasons if reason.startswith("FAILED")]
     if failed and "held by" in failed[0]:

@@ -354,7 +354,7 @@ class EpisodeRunner:
         if self._abort_reason is not None:
             outcome, reason = Outcome.ABORTED, self._abort_reason
         elif aborted_terminal:
-            outcome, reason = Outcome.ABORTED, f"reached terminal {self.state}"
+            outcome, reason = Outcome.ABORTED, self._aborted_detail()
         elif out_of_time:
             outcome, reason = Outcome.TIMEOUT, f"no terminal within {self.config.time_budget:g} s"
         elif verdict.success:
@@ -378,6 +378,16 @@ class EpisodeRunner:
             object_lost=stable and _object_lost(world, holder),
             max_hand_force=float(np.linalg.norm(forces, axis=1).max()) if len(forces) else 0.0,
         )
+
+    def _aborted_detail(self) -> str:
+        """Which state led to the aborted terminal, and the event that took it there."""
+        trace = self.episode.trace
+        came_from = trace.timeline[-2].path if len(trace.timeline) > 1 else "the start"
+        last = trace.events[-1] if trace.events else None
+        why = ""
+        if last is not None and last.t >= trace.timeline[-1].t:
+            why = f" on {last.event}" + (f" ({last.detail})" if last.detail else "")
+        return f"reached terminal {self.state} from {came_from}{why}"
 
     def _timeout_detail(self) -> str:
         timeouts = [entry.detail for entry in self.episode.trace.events if entry.event == Event.TIMEOUT]

@@ -8,10 +8,10 @@ What the paper leaves open, and is chosen here: a robot waiting for the person
 gives up after ``wait_timeout`` seconds and retracts (still holding the object
 in robot-to-human); a failed grasp check is retried ``grasp_retries`` times,
 then the robot retracts; the flashlight goes off when the gripper re-opens
-after a failed grasp, so that signalling again is visible to the person. Only
-robot-to-human has an ``aborted`` terminal (its grasp of the floating object
-can close on nothing); the others always retract to ``done``, and declare
-only the terminals they reach, as validation requires.
+after a failed grasp, so that signalling again is visible to the person; a move
+that has not arrived after ``move_timeout`` seconds (a person holding on to the
+object can keep the robot from its goal) ends the episode as ``aborted``, and so
+does robot-to-human's grasp of the floating object closing on nothing.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ import enum
 import math
 from dataclasses import dataclass
 
-from fsmcore.declaration import Exit, Phase, Retry, Sequence, State, Terminal, Timeout, call
+from fsmcore.declaration import Exit, Phase, Retry, Sequence, State, Timeout, call
 from fsmcore.trace import Event
 
 
@@ -50,19 +50,24 @@ class SequenceOptions:
 
     Attributes:
         wait_timeout: seconds the robot waits for the person before retracting.
+        move_timeout: seconds a move may take before the robot gives up and stops (aborted): a person
+            holding on to the object it carries can keep it from ever arriving.
         grasp_retries: failed grasp checks retried before the robot gives up.
         retreat: how far (m) the robot backs away from the handover location.
         release_rule: when the giving robot lets go of the object (see ``ReleaseRule``).
     """
 
     wait_timeout: float = 20.0
+    move_timeout: float = 60.0
     grasp_retries: int = 3
     retreat: float = 0.4
     release_rule: ReleaseRule = ReleaseRule.SPEED
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.wait_timeout) and self.wait_timeout > 0.0):
-            raise ValueError(f"wait_timeout must be a positive number of seconds, got {self.wait_timeout!r}")
+        for name in ("wait_timeout", "move_timeout"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(f"{name} must be a positive number of seconds, got {value!r}")
         if not (isinstance(self.grasp_retries, int) and self.grasp_retries >= 0):
             raise ValueError(f"grasp_retries must be a whole number >= 0, got {self.grasp_retries!r}")
         if not (math.isfinite(self.retreat) and self.retreat > 0.0):
@@ -73,14 +78,15 @@ class SequenceOptions:
         object.__setattr__(self, "release_rule", ReleaseRule(self.release_rule))
 
 
-FINISHED_ONLY = (Terminal("done"),)
-"""The terminals of a sequence that never gives up: every path retracts and ends in ``done``."""
-
-
 def _state(name: str, action: str | None, guard: str, then: str, description: str, **params: object) -> State:
     """A state with at most one action (with ``params``) and one exit, to ``then``."""
     actions = (call(action, **params),) if action else ()
     return State(name, actions, (Exit(call(guard), then),), description=description)
+
+
+def _move(name: str, target: str, then: tuple[Exit, ...], description: str, options: SequenceOptions) -> State:
+    """Fly to ``target``; a move that has not arrived after ``move_timeout`` ends the episode as aborted."""
+    return State(name, (call("move_to", target=target),), then, Timeout(options.move_timeout, "aborted"), description)
 
 
 def _activate_and_signal(then: str) -> tuple[State, State]:
@@ -90,7 +96,7 @@ def _activate_and_signal(then: str) -> tuple[State, State]:
     )
 
 
-def _retraction(then: tuple[Exit, ...]) -> Phase:
+def _retraction(then: tuple[Exit, ...], options: SequenceOptions) -> Phase:
     return Phase(
         "retraction",
         (
@@ -100,7 +106,7 @@ def _retraction(then: tuple[Exit, ...]) -> Phase:
                 (Exit(call("ic_off"), "move_away"),),
                 description="switch impedance control off",
             ),
-            State("move_away", (call("move_to", target="retreat"),), then, description="move away"),
+            _move("move_away", "retreat", then, "move away", options),
         ),
         "retraction",
     )
@@ -110,7 +116,7 @@ def robot_to_human_phases(options: SequenceOptions, *, fetch: bool = True, then:
     """The robot gives: approach (fetch the object unless already holding it), transfer, retraction."""
     fetching = (
         _state("open_gripper", "open_gripper", "gripper_open", "move_to_object", "open the gripper"),
-        _state("move_to_object", "move_to", "arrived", "grasp_object", "move to the object", target="object"),
+        _move("move_to_object", "object", (Exit(call("arrived"), "grasp_object"),), "move to the object", options),
         State(
             "grasp_object",
             (call("close_gripper"),),
@@ -121,8 +127,8 @@ def robot_to_human_phases(options: SequenceOptions, *, fetch: bool = True, then:
             description="grasp the object",
         ),
     )
-    to_handover = _state(
-        "move_to_handover", "move_to", "arrived", "transfer", "move to the handover location", target="handover"
+    to_handover = _move(
+        "move_to_handover", "handover", (Exit(call("arrived"), "transfer"),), "move to the handover location", options
     )
     approach = Phase("approach", (*(fetching if fetch else ()), to_handover), "approach")
     transfer = Phase(
@@ -140,7 +146,7 @@ def robot_to_human_phases(options: SequenceOptions, *, fetch: bool = True, then:
         ),
         "transfer",
     )
-    return approach, transfer, _retraction((Exit(call("arrived"), then),))
+    return approach, transfer, _retraction((Exit(call("arrived"), then),), options)
 
 
 def human_to_robot_phases(options: SequenceOptions, *, then: tuple[Exit, ...] | None = None) -> tuple[Phase, ...]:
@@ -155,8 +161,12 @@ def human_to_robot_phases(options: SequenceOptions, *, then: tuple[Exit, ...] | 
                 "move_to_handover",
                 "open the gripper (intent to receive)",
             ),
-            _state(
-                "move_to_handover", "move_to", "arrived", "transfer", "move to the handover location", target="handover"
+            _move(
+                "move_to_handover",
+                "handover",
+                (Exit(call("arrived"), "transfer"),),
+                "move to the handover location",
+                options,
             ),
         ),
         "approach",
@@ -196,7 +206,7 @@ def human_to_robot_phases(options: SequenceOptions, *, then: tuple[Exit, ...] | 
         ),
         "transfer",
     )
-    return approach, transfer, _retraction(then or (Exit(call("arrived"), "done"),))
+    return approach, transfer, _retraction(then or (Exit(call("arrived"), "done"),), options)
 
 
 def robot_to_human(options: SequenceOptions | None = None) -> Sequence:
@@ -213,7 +223,6 @@ def human_to_robot(options: SequenceOptions | None = None) -> Sequence:
     return Sequence(
         "human-to-robot",
         human_to_robot_phases(options or SequenceOptions()),
-        FINISHED_ONLY,
         description="the person hands the object to the robot, which checks its grasp",
     )
 
@@ -228,6 +237,5 @@ def collaborative(options: SequenceOptions | None = None) -> Sequence:
             Phase("receive", human_to_robot_phases(chosen, then=received), "human-to-robot"),
             Phase("give", robot_to_human_phases(chosen, fetch=False), "robot-to-human"),
         ),
-        FINISHED_ONLY,
         description="the person hands the object to the robot, and the robot hands it back",
     )

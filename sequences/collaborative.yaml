@@ -21,6 +21,7 @@ phases:
               - move_to: {target: handover}
             exits:
               - {guard: arrived, target: transfer}
+            timeout: {seconds: 60.0, target: aborted}
       - phase: transfer
         description: transfer
         children:
@@ -74,6 +75,7 @@ phases:
             exits:
               - {guard: arrived_holding, target: give}
               - {guard: arrived, target: done}
+            timeout: {seconds: 60.0, target: aborted}
   - phase: give
     description: robot-to-human
     children:
@@ -86,6 +88,7 @@ phases:
               - move_to: {target: handover}
             exits:
               - {guard: arrived, target: transfer}
+            timeout: {seconds: 60.0, target: aborted}
       - phase: transfer
         description: transfer
         children:
@@ -123,4 +126,5 @@ phases:
               - move_to: {target: retreat}
             exits:
               - {guard: arrived, target: done}
-terminals: {done: finished}
+            timeout: {seconds: 60.0, target: aborted}
+terminals: {done: finished, aborted: aborted}

@@ -18,6 +18,7 @@ phases:
           - move_to: {target: handover}
         exits:
           - {guard: arrived, target: transfer}
+        timeout: {seconds: 60.0, target: aborted}
   - phase: transfer
     description: transfer
     children:
@@ -70,4 +71,5 @@ phases:
           - move_to: {target: retreat}
         exits:
           - {guard: arrived, target: done}
-terminals: {done: finished}
+        timeout: {seconds: 60.0, target: aborted}
+terminals: {done: finished, aborted: aborted}

@@ -18,6 +18,7 @@ phases:
           - move_to: {target: object}
         exits:
           - {guard: arrived, target: grasp_object}
+        timeout: {seconds: 60.0, target: aborted}
       - state: grasp_object
         description: grasp the object
         actions: [close_gripper]
@@ -32,6 +33,7 @@ phases:
           - move_to: {target: handover}
         exits:
           - {guard: arrived, target: transfer}
+        timeout: {seconds: 60.0, target: aborted}
   - phase: transfer
     description: transfer
     children:
@@ -69,4 +71,5 @@ phases:
           - move_to: {target: retreat}
         exits:
           - {guard: arrived, target: done}
+        timeout: {seconds: 60.0, target: aborted}
 terminals: {done: finished, aborted: aborted}

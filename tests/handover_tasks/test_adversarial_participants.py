@@ -98,14 +98,17 @@ def test_a_tug_does_not_open_the_gripper_unless_the_robot_is_compliant_and_the_r
 
 @pytest.mark.parametrize("behavior", BEHAVIORS)
 def test_an_early_puller_holds_the_robot_before_it_arrives_and_no_release_rule_is_ever_asked(behavior: str) -> None:
-    result = episode("robot-to-human", "early-puller", behavior, ReleaseRule.PULL, budget=60.0)
+    result = episode("robot-to-human", "early-puller", behavior, ReleaseRule.PULL)
     names = result.trace.event_names()
     assert "signal" not in names
     assert "release" not in names
-    assert result.trace.timeline[-1].path.endswith("move_to_handover")
+    assert [entry.path for entry in result.trace.timeline][-2:] == ["approach.move_to_handover", "aborted"]
     assert result.holder_at_end is Holder.BOTH
-    assert result.outcome is Outcome.TIMEOUT
-    assert "no terminal within 60 s" in result.reason
+    # The move never arrives: it gives up after the move timeout, well inside the episode's budget.
+    assert result.outcome is Outcome.ABORTED
+    assert "from approach.move_to_handover on timeout" in result.reason
+    waited = result.trace.timeline[-1].t - result.trace.timeline[-2].t
+    assert waited == pytest.approx(SequenceOptions().move_timeout, abs=1.0 / 62.5 + 1e-9)
     assert result.max_hand_force < 140.0
 
 

@@ -69,11 +69,11 @@ def test_run_refuses_a_bad_file_listing_every_problem(tmp_path: Path, capsys: py
     assert exit_code(["run", "--sequence", str(bad), "--out", str(tmp_path)]) == 2
     lines = capsys.readouterr().err.splitlines()
     assert lines[0] == f"handover run: error: {bad} has 4 problems:"
-    assert lines[1].startswith(f"  {bad}:31: state 'transfer.signal': unknown action 'signall'")
-    assert lines[2].startswith(f"  {bad}:43: state 'transfer.close_gripper': exit 'gripper_closed' leads to unknown")
+    assert lines[1].startswith(f"  {bad}:32: state 'transfer.signal': unknown action 'signall'")
+    assert lines[2].startswith(f"  {bad}:44: state 'transfer.close_gripper': exit 'gripper_closed' leads to unknown")
     # what the broken target leaves behind is reported too
-    assert lines[3].startswith(f"  {bad}:44: state 'transfer.check_grasp': cannot be reached")
-    assert lines[4].startswith(f"  {bad}:54: state 'transfer.reopen_gripper': cannot be reached")
+    assert lines[3].startswith(f"  {bad}:45: state 'transfer.check_grasp': cannot be reached")
+    assert lines[4].startswith(f"  {bad}:55: state 'transfer.reopen_gripper': cannot be reached")
     assert not (tmp_path / "summary.json").exists()
 
 
