@@ -30,10 +30,9 @@ class RpySingularityError(ArithmeticError):
 
 def rpy_from_matrix(rotation: Vector) -> Vector:
     """Roll, pitch, yaw (rad) of a rotation matrix ``R = Rz(yaw) Ry(pitch) Rx(roll)``."""
-    pitch = -math.asin(max(-1.0, min(1.0, float(rotation[2, 0]))))
-    roll = math.atan2(rotation[2, 1], rotation[2, 2])
-    yaw = math.atan2(rotation[1, 0], rotation[0, 0])
-    return np.array([roll, pitch, yaw])
+    (r00, _, _), (r10, _, _), (r20, r21, r22) = rotation.tolist()
+    pitch = -math.asin(max(-1.0, min(1.0, r20)))
+    return np.array([math.atan2(r21, r22), pitch, math.atan2(r10, r00)])
 
 
 def matrix_from_rpy(rpy: Vector) -> Vector:
@@ -111,8 +110,11 @@ def paper_jacobian(physical_jacobian: Vector, base_rpy: Vector, ee_rpy: Vector) 
         base_rpy: the body's roll-pitch-yaw angles.
         ee_rpy: the end-effector's roll-pitch-yaw angles.
     """
-    n_joints = physical_jacobian.shape[1] - 6
-    return task_map(ee_rpy) @ physical_jacobian @ velocity_map(base_rpy, n_joints)
+    # S J_v T, with S and T the identity but for one 3 x 3 block each: only those blocks are multiplied.
+    jacobian = np.array(physical_jacobian, dtype=float)
+    jacobian[:, 3:6] = jacobian[:, 3:6] @ rate_matrix(base_rpy)
+    jacobian[3:6, :] = inverse_rate_matrix(ee_rpy) @ jacobian[3:6, :]
+    return jacobian
 
 
 def physical_force(generalized_force: Vector, base_rpy: Vector) -> Vector:
@@ -125,8 +127,7 @@ def physical_force(generalized_force: Vector, base_rpy: Vector) -> Vector:
         RpySingularityError: at pitch = +-90 deg of the body.
     """
     force = np.array(generalized_force, dtype=float)
-    _check_pitch(base_rpy)
-    force[3:6] = np.linalg.solve(rate_matrix(base_rpy).T, force[3:6])
+    force[3:6] = inverse_rate_matrix(base_rpy).T @ force[3:6]  # (N^T)^-1 = (N^-1)^T
     return force
 
 

@@ -14,11 +14,13 @@ from __future__ import annotations
 
 from functools import cached_property
 
+import numpy as np
+
 from fsmcore.dynamics import OperationalSpace, operational_space, paper_mass_and_bias, task_inertia
 from fsmcore.geometry import Vector
 from fsmcore.interfaces import FreeFlyer
 from fsmcore.kinematic_rates import paper_jacobian_rate
-from fsmcore.kinematics import paper_jacobian, paper_velocity, rpy_from_matrix, task_map
+from fsmcore.kinematics import inverse_rate_matrix, paper_jacobian, paper_velocity, rpy_from_matrix
 
 
 class PaperModel:
@@ -71,7 +73,8 @@ class PaperModel:
     @cached_property
     def task_velocity(self) -> Vector:
         """``x_dot`` measured at the end-effector: ``[p_e_dot, phi_e_dot]``."""
-        return task_map(self.ee_rpy) @ self._plant.ee_twist().as_vector()
+        twist = self._plant.ee_twist()
+        return np.concatenate((twist.linear, inverse_rate_matrix(self.ee_rpy) @ twist.angular))
 
     @cached_property
     def _mass_and_bias(self) -> tuple[Vector, Vector]:

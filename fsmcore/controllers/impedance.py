@@ -202,7 +202,9 @@ class ImpedanceController:
         """
         model = PaperModel(plant, self.whole_body is not None)
         velocity = model.task_velocity
-        error = self.error(plant.ee_pose())
+        error = np.concatenate(
+            (self.setpoint.position - plant.ee_pose().position, wrap_angles(self._setpoint_rpy - model.ee_rpy))
+        )
         force = model.jacobian.T @ (self.gains.stiffness @ error - self.gains.damping @ velocity)
         if self.whole_body is not None:
             force = force + self._null_space_force(model, self.whole_body.null_space_damping)
