@@ -13,7 +13,7 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
-from fsmcore.geometry import Pose, Twist
+from fsmcore.geometry import Pose, Twist, norm
 from fsmcore.interfaces import HandCommand, World
 
 
@@ -63,7 +63,7 @@ class SceneView:
 
     def hand_force(self) -> float:
         """Magnitude of the force the person's arm exerts (N)."""
-        return float(np.linalg.norm(self._world.hand.force()))
+        return norm(self._world.hand.force())
 
     def holding(self) -> bool:
         """The person feels the object between both pads."""

@@ -26,7 +26,7 @@ import numpy as np
 
 from fsmcore.declaration import TerminalKind
 from fsmcore.episode import Episode
-from fsmcore.geometry import Pose
+from fsmcore.geometry import Pose, norm
 from fsmcore.hand_source import HandSource, SceneView
 from fsmcore.interfaces import Holder, World
 from fsmcore.machine import RETRY_LIMIT_TRIGGER, TIMEOUT_TRIGGER, CompiledExit, CompiledSequence
@@ -91,7 +91,7 @@ class HandForceLimit:
 
     def check(self, episode: Episode) -> str | None:
         """The hand's force when above the limit."""
-        force = float(np.linalg.norm(episode.world.hand.force()))
+        force = norm(episode.world.hand.force())
         if force > self.limit:
             return f"force on the hand {force:.1f} N exceeds {self.limit:.0f} N"
         return None

@@ -23,7 +23,7 @@ import math
 import numpy as np
 from typing_extensions import override
 
-from fsmcore.geometry import Pose
+from fsmcore.geometry import Pose, norm
 from fsmcore.hand_source import SceneView
 from handover_tasks.participants.scripted import (
     GRIPPER_OPEN,
@@ -82,7 +82,7 @@ def _distance_to_seat(view: SceneView) -> float:
     """How far the object's centre is from where it sits when held centred in the gripper."""
     ee = view.ee_pose()
     seat = ee.position + view.object_grasp_offset * ee.rotation[:, 0]
-    return float(np.linalg.norm(view.object_pose().position - seat))
+    return norm(view.object_pose().position - seat)
 
 
 class Bumper(ScriptedParticipant):
@@ -121,7 +121,7 @@ class TugAndLetGo(ScriptedParticipant):
         yield from self.take_hold(view)
         held = self._pose
         away = view.rest_pose.position - held.position
-        tugged = Pose(held.position + self.tug * away / np.linalg.norm(away), held.quaternion)
+        tugged = Pose(held.position + self.tug * away / norm(away), held.quaternion)
         yield from self.reach(lambda: tugged, self.tug / self.tug_time, shortest=self.tug_time)
         yield from self.grip(0.0, 0.1)
         yield from self.try_again(view, withdraw=0.1, wait=2.0)

@@ -81,10 +81,10 @@ def _min_jerk(fraction: float) -> float:
 
 def facing_along(direction: Vector) -> Vector:
     """Orientation whose local x axis points along ``direction``, z as close to world z as it can."""
-    x_axis = direction / np.linalg.norm(direction)
+    x_axis = direction / norm(direction)
     z_axis = _UP - x_axis[2] * x_axis
-    z_axis /= np.linalg.norm(z_axis)
-    return mat_to_quat(np.column_stack((x_axis, np.cross(z_axis, x_axis), z_axis)))
+    z_axis /= norm(z_axis)
+    return mat_to_quat(np.column_stack((x_axis, cross(z_axis, x_axis), z_axis)))
 
 
 def far_end_grasp(view: SceneView) -> Pose:
