@@ -118,12 +118,19 @@ def orientation_error(target: Vector, current: Vector) -> Vector:
 
 def slerp(a: Vector, b: Vector, fraction: float) -> Vector:
     """Spherical interpolation from ``a`` (fraction 0) to ``b`` (fraction 1)."""
-    delta = quat_mul(b, quat_conj(a))
-    rotvec = rotation_vector(delta) * fraction
+    rotvec = orientation_error(b, a) * fraction
     angle = norm(rotvec)
     if angle < 1e-12:
         return a.copy()
     return normalize_quat(quat_mul(quat_from_axis_angle(rotvec, angle), a))
+
+
+def frame_quat(x_direction: Vector, z_hint: Vector) -> Vector:
+    """Orientation whose x axis points along ``x_direction``, its z axis ``z_hint`` made orthogonal to that."""
+    x_axis = x_direction / norm(x_direction)
+    z_axis = z_hint - float(z_hint @ x_axis) * x_axis
+    z_axis = z_axis / norm(z_axis)
+    return mat_to_quat(np.column_stack((x_axis, cross(z_axis, x_axis), z_axis)))
 
 
 def norm(v: Vector) -> float:

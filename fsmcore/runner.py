@@ -397,9 +397,6 @@ class EpisodeRunner:
 def _object_lost(world: World, holder: Holder) -> bool:
     if holder is not Holder.NONE:
         return False
-    position = world.object_pose().position
-    nearest = min(
-        float(np.linalg.norm(position - world.robot.ee_pose().position)),
-        float(np.linalg.norm(position - world.hand.pose().position)),
-    )
+    pose = world.object_pose()
+    nearest = min(pose.distance_to(world.robot.ee_pose()), pose.distance_to(world.hand.pose()))
     return nearest > LOST_DISTANCE

@@ -21,7 +21,7 @@ MOVED_AWAY = 0.25
 
 
 def _moved_away(world: World, handover: Pose) -> tuple[bool, str]:
-    distance = float(np.linalg.norm(world.robot.ee_pose().position - handover.position))
+    distance = world.robot.ee_pose().distance_to(handover)
     return distance >= MOVED_AWAY, f"end-effector {distance:.3f} m from the handover location (need >= {MOVED_AWAY})"
 
 

@@ -23,11 +23,9 @@ from fsmcore.geometry import (
     norm,
     normalize_quat,
     orientation_error,
-    quat_conj,
     quat_from_axis_angle,
     quat_mul,
     quat_to_mat,
-    rotation_vector,
 )
 
 
@@ -109,7 +107,7 @@ class StraightLine:
         self.goal = goal
         self.start_time = start_time
         self._delta = goal.position - start.position
-        self._rotation = rotation_vector(quat_mul(goal.quaternion, quat_conj(start.quaternion)))
+        self._rotation = orientation_error(goal.quaternion, start.quaternion)
         distance = norm(self._delta)
         angle = norm(self._rotation)
         self._angle = angle

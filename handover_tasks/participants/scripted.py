@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from typing_extensions import override
 
-from fsmcore.geometry import Pose, Vector, cross, mat_to_quat, norm, quat_from_axis_angle, quat_mul, quat_to_mat, slerp
+from fsmcore.geometry import Pose, Vector, cross, frame_quat, norm, quat_from_axis_angle, quat_mul, quat_to_mat, slerp
 from fsmcore.hand_source import HandSource, SceneView
 from fsmcore.interfaces import HandCommand
 
@@ -81,10 +81,7 @@ def _min_jerk(fraction: float) -> float:
 
 def facing_along(direction: Vector) -> Vector:
     """Orientation whose local x axis points along ``direction``, z as close to world z as it can."""
-    x_axis = direction / norm(direction)
-    z_axis = _UP - x_axis[2] * x_axis
-    z_axis /= norm(z_axis)
-    return mat_to_quat(np.column_stack((x_axis, cross(z_axis, x_axis), z_axis)))
+    return frame_quat(direction, _UP)
 
 
 def far_end_grasp(view: SceneView) -> Pose:

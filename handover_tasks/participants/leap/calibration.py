@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fsmcore.geometry import Pose, Vector, as_vector, mat_to_quat
+from fsmcore.geometry import Pose, Vector, as_vector, frame_quat
 from handover_tasks.participants.leap.protocol import TrackedHand
 
 DESK_AXES = ((0.0, 0.0, 1.0), (1.0, 0.0, 0.0), (0.0, 1.0, 0.0))
@@ -82,12 +82,7 @@ class TrackerCalibration:
     def hand_pose(self, hand: TrackedHand) -> Pose:
         """The simulated hand's target for a tracked hand."""
         position = self._rest() + self.scale * self.rotation @ (hand.palm_position - self.tracker_origin)
-        x_axis = self.rotation @ hand.palm_normal
-        x_axis = x_axis / np.linalg.norm(x_axis)
-        z_axis = self.rotation @ hand.direction
-        z_axis = z_axis - float(z_axis @ x_axis) * x_axis
-        z_axis = z_axis / np.linalg.norm(z_axis)
-        return Pose(position, mat_to_quat(np.column_stack((x_axis, np.cross(z_axis, x_axis), z_axis))))
+        return Pose(position, frame_quat(self.rotation @ hand.palm_normal, self.rotation @ hand.direction))
 
     def tracked_hand(self, pose: Pose, closure: float) -> TrackedHand:
         """The tracked hand that would put the simulated hand at ``pose`` (for recorded frames and tests)."""
