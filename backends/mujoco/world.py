@@ -10,8 +10,6 @@ call.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
-from typing import TypeVar
 
 import mujoco
 import numpy as np
@@ -20,6 +18,7 @@ from typing_extensions import override
 from backends import model as names
 from backends.grasping import Grasps
 from backends.mujoco import mjcf
+from backends.readings import Readings
 from fsmcore.geometry import (
     Pose,
     Twist,
@@ -33,8 +32,6 @@ from fsmcore.geometry import (
 from fsmcore.interfaces import FreeFlyer, Gripper, Hand, HandCommand, Holder, World
 from fsmcore.scene import SceneSpec
 from fsmcore.view import Camera, FrameRenderer, LiveView
-
-_T = TypeVar("_T")
 
 _EQUALITY_ROWS = {
     int(mujoco.mjtEq.mjEQ_CONNECT): 3,
@@ -57,15 +54,6 @@ def _site_twist(model: mujoco.MjModel, data: mujoco.MjData, site: int) -> Twist:
     velocity = np.empty(6)
     mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_SITE, site, velocity, 0)
     return Twist(velocity[3:], velocity[:3])
-
-
-class _Readings(dict[str, object]):
-    """Readings of the current physics state, computed at most once between two steps."""
-
-    def get_or(self, key: str, compute: Callable[[], _T]) -> _T:
-        if key not in self:
-            self[key] = compute()
-        return self[key]  # type: ignore[return-value]
 
 
 def _name_id(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str) -> int:
@@ -116,16 +104,6 @@ class MujocoFreeFlyer(FreeFlyer):
         result[3:6] = self._body_rotation() @ result[3:6]
         return result
 
-    def _cached(self, key: str, compute: Callable[[], Vector]) -> Vector:
-        """A reading of this physics step, computed once and read-only."""
-
-        def frozen() -> Vector:
-            value = compute()
-            value.flags.writeable = False
-            return value
-
-        return self._readings.get_or(key, frozen)
-
     @override
     def base_pose(self) -> Pose:
         data = self._data
@@ -161,7 +139,7 @@ class MujocoFreeFlyer(FreeFlyer):
 
     @override
     def jacobian(self) -> Vector:
-        return self._cached("jacobian", self._jacobian)
+        return self._readings.array("jacobian", self._jacobian)
 
     def _mass_matrix(self) -> Vector:
         mujoco.mj_fullM(self._model, self._data, self._mass)
@@ -170,15 +148,15 @@ class MujocoFreeFlyer(FreeFlyer):
 
     @override
     def mass_matrix(self) -> Vector:
-        return self._cached("mass_matrix", self._mass_matrix)
+        return self._readings.array("mass_matrix", self._mass_matrix)
 
     @override
     def bias_forces(self) -> Vector:
-        return self._cached("bias_forces", lambda: self._to_world_rates(self._data.qfrc_bias[self._dofs]))
+        return self._readings.array("bias_forces", lambda: self._to_world_rates(self._data.qfrc_bias[self._dofs]))
 
     @override
     def generalized_velocity(self) -> Vector:
-        return self._cached("velocity", lambda: self._to_world_rates(self._data.qvel[self._dofs]))
+        return self._readings.array("velocity", lambda: self._to_world_rates(self._data.qvel[self._dofs]))
 
     @override
     def apply_base_wrench(self, force: Vector, torque: Vector) -> None:
@@ -345,7 +323,7 @@ class MujocoWorld(World):
         self.neutral = names.build_model(spec)
         self.model = mujoco.MjModel.from_xml_string(mjcf.scene_xml(self.neutral, spec.timestep))
         self.data = mujoco.MjData(self.model)
-        self.readings = _Readings()
+        self.readings = Readings()
         model = self.model
         self._object_body = _name_id(model, mujoco.mjtObj.mjOBJ_BODY, names.OBJECT)
         self._object_geom = _name_id(model, mujoco.mjtObj.mjOBJ_GEOM, names.OBJECT)

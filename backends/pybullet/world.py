@@ -19,9 +19,7 @@ from __future__ import annotations
 
 import math
 import tempfile
-from collections.abc import Callable
 from pathlib import Path
-from typing import TypeVar
 
 import numpy as np
 import pybullet as pb
@@ -32,12 +30,11 @@ from backends.grasping import GRASPERS, Grasps
 from backends.model import Model, build_model
 from backends.pybullet.bodies import load, wxyz, xyzw
 from backends.pybullet.servos import FingerBank, ServoBank
+from backends.readings import Readings
 from fsmcore.geometry import Pose, Twist, Vector, as_vector, cross, norm, quat_to_mat
 from fsmcore.interfaces import FreeFlyer, Gripper, Hand, HandCommand, Holder, World
 from fsmcore.scene import SceneSpec
 from fsmcore.view import Camera, FrameRenderer, LiveView
-
-_T = TypeVar("_T")
 
 _UNSTABLE_SPEED = 50.0
 """Any body or joint faster than this (m/s or rad/s) means the simulation has blown up."""
@@ -53,7 +50,7 @@ class PybulletFreeFlyer(FreeFlyer):
     """The robot's body, arm and flashlight in PyBullet."""
 
     def __init__(self, world: PybulletWorld) -> None:
-        self._world = world
+        self._readings = world.readings
         self._client = world.client
         self._body = world.robot_body
         body = self._body
@@ -69,7 +66,7 @@ class PybulletFreeFlyer(FreeFlyer):
         self.set_arm_locked(True)
 
     def _rotation(self) -> Vector:
-        return quat_to_mat(self.base_pose().quaternion)
+        return self._readings.array("base_rotation", lambda: quat_to_mat(self.base_pose().quaternion))
 
     @override
     def base_pose(self) -> Pose:
@@ -77,7 +74,7 @@ class PybulletFreeFlyer(FreeFlyer):
             position, orientation = pb.getBasePositionAndOrientation(self._body.id, physicsClientId=self._client)
             return Pose(np.array(position), wxyz(orientation))
 
-        return self._world.reading("base_pose", read)
+        return self._readings.get_or("base_pose", read)
 
     @override
     def base_twist(self) -> Twist:
@@ -85,48 +82,72 @@ class PybulletFreeFlyer(FreeFlyer):
             linear, angular = pb.getBaseVelocity(self._body.id, physicsClientId=self._client)
             return Twist(np.array(linear), np.array(angular))
 
-        return self._world.reading("base_twist", read)
+        return self._readings.get_or("base_twist", read)
 
-    def _gripper_state(self) -> tuple[Vector, Vector, Vector, Vector, Vector]:
-        return self._world.reading("gripper_state", lambda: self._body.link_state(self._gripper))
+    def gripper_link_state(self) -> tuple[Vector, Vector, Vector, Vector, Vector]:
+        """The gripper link's centre of mass, velocities and frame (``Body.link_state``)."""
+        return self._readings.get_or("gripper_state", lambda: self._body.link_state(self._gripper))
 
     @override
     def ee_pose(self) -> Pose:
-        _, _, _, position, orientation = self._gripper_state()
-        return Pose(position + quat_to_mat(orientation) @ self._ee_offset, orientation)
+        def read() -> Pose:
+            _, _, _, position, orientation = self.gripper_link_state()
+            return Pose(position + quat_to_mat(orientation) @ self._ee_offset, orientation)
+
+        return self._readings.get_or("ee_pose", read)
 
     @override
     def ee_twist(self) -> Twist:
-        com, linear, angular, _, _ = self._gripper_state()
-        return Twist(linear + cross(angular, self.ee_pose().position - com), angular)
+        def read() -> Twist:
+            com, linear, angular, _, _ = self.gripper_link_state()
+            return Twist(linear + cross(angular, self.ee_pose().position - com), angular)
+
+        return self._readings.get_or("ee_twist", read)
 
     @override
     def arm_joint_positions(self) -> Vector:
-        return np.array([position for position, _ in self._body.joint_states(self._arm)])
+        positions, _ = self.movable_joint_states()
+        return np.array([positions[index - 6] for index in self._v_index])
 
-    def _joints(self) -> tuple[list[float], list[float]]:
-        states = self._body.joint_states(self._body.movable)
-        return [position for position, _ in states], [velocity for _, velocity in states]
+    def movable_joint_states(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """Positions and velocities of every movable joint (arm and fingers), in PyBullet's order."""
+
+        def read() -> tuple[tuple[float, ...], tuple[float, ...]]:
+            states = self._body.joint_states(self._body.movable)
+            return tuple(position for position, _ in states), tuple(velocity for _, velocity in states)
+
+        return self._readings.get_or("joints", read)
 
     def _body_map(self) -> Vector:
         """``W`` with ``[omega_b^b; v_b^b] = W [v; omega]``: PyBullet's body coordinates from the world's."""
-        rotation_t = self._rotation().T
-        transform = np.zeros((6, 6))
-        transform[:3, 3:] = rotation_t
-        transform[3:, :3] = rotation_t
-        return transform
+
+        def build() -> Vector:
+            rotation_t = self._rotation().T
+            transform = np.zeros((6, 6))
+            transform[:3, 3:] = rotation_t
+            transform[3:, :3] = rotation_t
+            return transform
+
+        return self._readings.array("body_map", build)
 
     def _selection(self) -> Vector:
         """``P`` with PyBullet's generalised velocity ``= P v`` (``v``: body and arm; the fingers' columns are 0)."""
-        selection = np.zeros((6 + len(self._body.movable), 6 + len(self._arm)))
-        selection[:6, :6] = self._body_map()
-        for column, index in enumerate(self._v_index):
-            selection[index, 6 + column] = 1.0
-        return selection
+
+        def build() -> Vector:
+            selection = np.zeros((6 + len(self._body.movable), 6 + len(self._arm)))
+            selection[:6, :6] = self._body_map()
+            for column, index in enumerate(self._v_index):
+                selection[index, 6 + column] = 1.0
+            return selection
+
+        return self._readings.array("selection", build)
 
     @override
     def jacobian(self) -> Vector:
-        positions, _ = self._joints()
+        return self._readings.array("jacobian", self._jacobian)
+
+    def _jacobian(self) -> Vector:
+        positions, _ = self.movable_joint_states()
         zeros = [0.0] * len(positions)
         linear, angular = pb.calculateJacobian(
             self._body.id,
@@ -142,14 +163,20 @@ class PybulletFreeFlyer(FreeFlyer):
 
     @override
     def mass_matrix(self) -> Vector:
-        positions, _ = self._joints()
+        return self._readings.array("mass_matrix", self._mass_matrix)
+
+    def _mass_matrix(self) -> Vector:
+        positions, _ = self.movable_joint_states()
         mass = np.array(pb.calculateMassMatrix(self._body.id, positions, physicsClientId=self._client))
         selection = self._selection()
         return np.asarray(selection.T @ mass @ selection)
 
     @override
     def bias_forces(self) -> Vector:
-        positions, velocities = self._joints()
+        return self._readings.array("bias_forces", self._bias_forces)
+
+    def _bias_forces(self) -> Vector:
+        positions, velocities = self.movable_joint_states()
         pose, twist = self.base_pose(), self.base_twist()
         q = [*pose.position.tolist(), *xyzw(pose.quaternion), *positions]
         qdot = [*(self._body_map() @ twist.as_vector()).tolist(), *velocities]
@@ -161,9 +188,12 @@ class PybulletFreeFlyer(FreeFlyer):
 
     @override
     def generalized_velocity(self) -> Vector:
-        _, velocities = self._joints()
-        twist = self.base_twist()
-        return np.concatenate((twist.linear, twist.angular, [velocities[index - 6] for index in self._v_index]))
+        def read() -> Vector:
+            _, velocities = self.movable_joint_states()
+            twist = self.base_twist()
+            return np.concatenate((twist.linear, twist.angular, [velocities[index - 6] for index in self._v_index]))
+
+        return self._readings.array("velocity", read)
 
     @override
     def apply_base_wrench(self, force: Vector, torque: Vector) -> None:
@@ -238,7 +268,8 @@ class PybulletGripper(Gripper):
         self._travel = world.neutral.fingers[0].travel
         self._range_offset = np.array(world.site(names.GRIPPER, names.RANGE_SITE))
         self._reach = world.neutral.range_reach
-        self._gripper = self._body.links[names.GRIPPER]
+        self._robot = world.robot
+        self._readings = world.readings
 
     @override
     def open(self) -> None:
@@ -252,18 +283,21 @@ class PybulletGripper(Gripper):
     def commanded_closed(self) -> bool:
         return self.drives.closing
 
+    def _finger_states(self) -> list[tuple[float, float]]:
+        return self._readings.get_or("finger_states", lambda: self._body.joint_states(self._joints))
+
     @override
     def aperture(self) -> float:
-        (left, _), (right, _) = self._body.joint_states(self._joints)
+        (left, _), (right, _) = self._finger_states()
         return min(max(0.5 * (left + right) / self._travel, 0.0), 1.0)
 
     @override
     def finger_speed(self) -> float:
-        return max(abs(velocity) for _, velocity in self._body.joint_states(self._joints))
+        return max(abs(velocity) for _, velocity in self._finger_states())
 
     @override
     def object_detected(self) -> bool:
-        _, _, _, position, orientation = self._body.link_state(self._gripper)
+        _, _, _, position, orientation = self._robot.gripper_link_state()
         rotation = quat_to_mat(orientation)
         start = position + rotation @ self._range_offset
         end = start + rotation[:, 0] * self._reach
@@ -275,7 +309,7 @@ class PybulletHand(Hand):
     """The person's arm chain and pads, each joint one of the model's force-limited servos."""
 
     def __init__(self, world: PybulletWorld) -> None:
-        self._world = world
+        self._readings = world.readings
         self._body = world.hand_body
         self._rest = world.spec.layout.hand
         joints = [self._body.joints[servo.joint] for servo in world.neutral.servos]
@@ -296,7 +330,7 @@ class PybulletHand(Hand):
         return self._closure_command
 
     def _palm_state(self) -> tuple[Vector, Vector, Vector, Vector, Vector]:
-        return self._world.reading("palm_state", lambda: self._body.link_state(self._palm))
+        return self._readings.get_or("palm_state", lambda: self._body.link_state(self._palm))
 
     @override
     def pose(self) -> Pose:
@@ -343,7 +377,7 @@ class PybulletWorld(World):
             self.robot_body = load(client, Path(folder), self.neutral.robot, fixed=False)
             self.object_body = load(client, Path(folder), self.neutral.object, fixed=False)
             self.hand_body = load(client, Path(folder), self.neutral.hand, fixed=True)
-        self._readings: dict[str, object] = {}
+        self.readings = Readings()
         self._time = 0.0
         self._unstable: str | None = None
         owners = {"robot": self.robot_body, "human": self.hand_body}
@@ -367,12 +401,6 @@ class PybulletWorld(World):
     def site(self, link: str, site: str) -> tuple[float, float, float]:
         """A site's position in its link's frame."""
         return next(found.position for found in self.neutral.link(link).sites if found.name == site)
-
-    def reading(self, key: str, read: Callable[[], _T]) -> _T:
-        """A reading of the current state, computed at most once between two steps."""
-        if key not in self._readings:
-            self._readings[key] = read()
-        return self._readings[key]  # type: ignore[return-value]
 
     def _start_hand(self, spec: SceneSpec) -> None:
         """Hold the hand at rest; a giver's hand starts closed around the object."""
@@ -449,7 +477,7 @@ class PybulletWorld(World):
             self.robot.apply_forces()
             pb.stepSimulation(physicsClientId=client)
         self._time += steps * dt
-        self._readings.clear()
+        self.readings.clear()
         for holder in GRASPERS:
             constraint = self._constraints.get(holder)
             forces = pb.getConstraintState(constraint, physicsClientId=client) if constraint is not None else ()
@@ -460,13 +488,10 @@ class PybulletWorld(World):
     def _check_stability(self) -> None:
         if self._unstable is not None:
             return
-        client = self.client
-        robot, obj = (
-            pb.getBaseVelocity(self.robot_body.id, physicsClientId=client),
-            pb.getBaseVelocity(self.object_body.id, physicsClientId=client),
-        )
-        joints = self.robot_body.joint_states(self.robot_body.movable)
-        fastest = max(abs(value) for value in (*robot[0], *robot[1], *obj[0], *obj[1], *(v for _, v in joints)))
+        robot, obj = self.robot.base_twist(), self.object_twist()
+        _, joints = self.robot.movable_joint_states()
+        speeds = (*robot.linear.tolist(), *robot.angular.tolist(), *obj.linear.tolist(), *obj.angular.tolist(), *joints)
+        fastest = max(abs(value) for value in speeds)
         if not math.isfinite(fastest):
             self._unstable = f"non-finite state at t={self._time:.3f} s"
         elif fastest > _UNSTABLE_SPEED:
@@ -478,7 +503,7 @@ class PybulletWorld(World):
             position, orientation = pb.getBasePositionAndOrientation(self.object_body.id, physicsClientId=self.client)
             return Pose(np.array(position), wxyz(orientation))
 
-        return self.reading("object_pose", read)
+        return self.readings.get_or("object_pose", read)
 
     @override
     def object_twist(self) -> Twist:
