@@ -14,7 +14,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from backends.model import PAD_GRASPER
 from fsmcore.interfaces import Holder
+from fsmcore.scene import SceneSpec
 
 
 @dataclass
@@ -67,16 +69,19 @@ class Grasps:
     def __init__(self, capacities: dict[str, float], pads: dict[str, str]) -> None:
         """Latches with each grasper's friction capacity; ``pads`` maps each pad's name to its grasper."""
         self.latches = {grasper: GraspLatch(capacities[grasper]) for grasper in GRASPERS}
-        self._pads = pads
+        self._pads_of = {grasper: tuple(pad for pad, owner in pads.items() if owner == grasper) for grasper in GRASPERS}
         self.loads = dict.fromkeys(GRASPERS, 0.0)
         self._holds = dict.fromkeys(GRASPERS, False)
         self._holder = Holder.NONE
 
+    @classmethod
+    def of_scene(cls, spec: SceneSpec) -> Grasps:
+        """The grasps of the model built from ``spec``: its pads, each grasper's friction capacity."""
+        return cls({"robot": spec.robot.gripper.grasp_capacity, "human": spec.hand.grasp_capacity}, PAD_GRASPER)
+
     def touching(self, pads: frozenset[str]) -> None:
         """Record the pads in contact with the object now."""
-        self._holds = {
-            grasper: all(pad in pads for pad, owner in self._pads.items() if owner == grasper) for grasper in GRASPERS
-        }
+        self._holds = {grasper: all(pad in pads for pad in self._pads_of[grasper]) for grasper in GRASPERS}
         robot, human = self._holds["robot"], self._holds["human"]
         if robot and human:
             self._holder = Holder.BOTH

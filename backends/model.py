@@ -71,7 +71,6 @@ class Joint:
     kind: JointKind
     axis: tuple[float, float, float] = (0.0, 0.0, 1.0)
     limits: tuple[float, float] | None = None
-    armature: float = 0.0
     damping: float = 0.0
 
 
@@ -393,6 +392,11 @@ def hand_joint_targets(pose: Pose, rest: Pose) -> list[float]:
     pitch = math.asin(min(max(2.0 * (w * y - z * x), -1.0), 1.0))
     yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
     return [*(pose.position - rest.position).tolist(), yaw, pitch, roll]
+
+
+def attribute_text(values: object) -> str:
+    """Numbers as the space-separated text of an MJCF or URDF attribute, to nine significant digits."""
+    return " ".join(f"{float(v):.9g}" for v in np.asarray(values, dtype=float).reshape(-1))
 
 
 def pad_opening_on_object(spec: SceneSpec) -> float:

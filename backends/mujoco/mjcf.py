@@ -18,7 +18,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
-from backends.model import FLASHLIGHT, OBJECT, RANGE_SITE, JointKind, Link, Model
+from backends.model import FLASHLIGHT, OBJECT, RANGE_SITE, JointKind, Link, Model, attribute_text
 
 ARM_LOCKS = {"tilt": "lock_tilt", "pan": "lock_pan"}
 ARM_MOTORS = {"tilt": "tilt_motor", "pan": "pan_motor"}
@@ -27,13 +27,9 @@ GRASP_WELDS = {"robot": "grasp_robot", "human": "grasp_hand"}
 RANGE_SENSOR = RANGE_SITE
 
 
-def _fmt(values: object) -> str:
-    return " ".join(f"{float(v):.9g}" for v in np.asarray(values, dtype=float).reshape(-1))
-
-
 def _sub(parent: ET.Element, tag: str, **attrs: object) -> ET.Element:
     return ET.SubElement(
-        parent, tag, {key: value if isinstance(value, str) else _fmt(value) for key, value in attrs.items()}
+        parent, tag, {key: value if isinstance(value, str) else attribute_text(value) for key, value in attrs.items()}
     )
 
 
@@ -44,7 +40,7 @@ def _body(parent: ET.Element, link: Link) -> None:
         if joint.kind is JointKind.FREE:
             _sub(body, "freejoint", name=joint.name)
         else:
-            attrs: dict[str, object] = {"armature": joint.armature, "damping": joint.damping}
+            attrs: dict[str, object] = {"damping": joint.damping}
             if joint.limits is not None:
                 attrs["range"] = joint.limits
             _sub(body, "joint", name=joint.name, type=joint.kind.value, axis=joint.axis, **attrs)

@@ -334,12 +334,9 @@ class MujocoWorld(World):
             holder: _name_id(model, mujoco.mjtObj.mjOBJ_EQUALITY, name) for holder, name in mjcf.GRASP_WELDS.items()
         }
         self._grasper_body = {
-            "robot": _name_id(model, mujoco.mjtObj.mjOBJ_BODY, names.GRIPPER),
-            "human": _name_id(model, mujoco.mjtObj.mjOBJ_BODY, names.HAND_PALM),
+            holder: _name_id(model, mujoco.mjtObj.mjOBJ_BODY, link) for holder, link in self.neutral.grasp_links.items()
         }
-        self._grasps = Grasps(
-            {"robot": spec.robot.gripper.grasp_capacity, "human": spec.hand.grasp_capacity}, names.PAD_GRASPER
-        )
+        self._grasps = Grasps.of_scene(spec)
         self.robot = MujocoFreeFlyer(self)
         self.gripper = MujocoGripper(self)
         self.hand = MujocoHand(self)

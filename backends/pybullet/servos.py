@@ -36,7 +36,6 @@ class ServoBank:
         servos: Sequence[Servo | FingerDrive],
         inertia: Sequence[float],
         timestep: float,
-        implicit_stiffness: bool = False,
     ) -> None:
         """Servos on ``body``'s joints.
 
@@ -45,21 +44,11 @@ class ServoBank:
             servos: the model's servos (joint, gains, force limit).
             inertia: each joint's inertia, the diagonal of the mass matrix.
             timestep: the physics step (s).
-            implicit_stiffness: take the stiffness implicitly too, for stiff servos (locks)
-                that an explicit spring would make ring: ``f = (kp (e - q_dot dt) - kv q_dot)
-                / (1 + (kv dt + kp dt^2) / m)``.
         """
         self._body = body
         self._joints = [body.joints[servo.joint] for servo in servos]
-        lookahead = timestep if implicit_stiffness else 0.0
         self._gains = [
-            (
-                servo.kp,
-                servo.kv,
-                servo.limit,
-                1.0 + (servo.kv * timestep + servo.kp * timestep * lookahead) / mass,
-                lookahead,
-            )
+            (servo.kp, servo.kv, servo.limit, 1.0 + servo.kv * timestep / mass)
             for servo, mass in zip(servos, inertia, strict=True)
         ]
         self.targets = [0.0] * len(servos)
@@ -69,8 +58,8 @@ class ServoBank:
         """The force or torque of each servo for the next physics step, from the joints' state now."""
         states = pb.getJointStates(self._body.id, self._joints, physicsClientId=self._body.client)
         forces = []
-        for (kp, kv, limit, implicit, lookahead), target, state in zip(self._gains, self.targets, states, strict=True):
-            force = (kp * (target - state[0] - lookahead * state[1]) - kv * state[1]) / implicit
+        for (kp, kv, limit, implicit), target, state in zip(self._gains, self.targets, states, strict=True):
+            force = (kp * (target - state[0]) - kv * state[1]) / implicit
             forces.append(min(max(force, -limit), limit))
         self.forces = forces
         return forces

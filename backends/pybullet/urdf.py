@@ -14,27 +14,23 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
-from backends.model import JointKind, Link, Shape
+from backends.model import JointKind, Link, Shape, attribute_text
 from fsmcore.kinematics import rpy_from_matrix
 
 _KINDS = {JointKind.HINGE: "revolute", JointKind.SLIDE: "prismatic"}
 
 
-def _fmt(values: object) -> str:
-    return " ".join(f"{float(v):.9g}" for v in np.asarray(values, dtype=float).reshape(-1))
-
-
 def _origin(parent: ET.Element, position: object, rpy: object = (0.0, 0.0, 0.0)) -> None:
-    ET.SubElement(parent, "origin", xyz=_fmt(position), rpy=_fmt(rpy))
+    ET.SubElement(parent, "origin", xyz=attribute_text(position), rpy=attribute_text(rpy))
 
 
 def _geometry(parent: ET.Element, shape: Shape) -> None:
     geometry = ET.SubElement(parent, "geometry")
     if shape.kind == "capsule":
         radius, half_length = shape.size
-        ET.SubElement(geometry, "capsule", radius=_fmt(radius), length=_fmt(2.0 * half_length))
+        ET.SubElement(geometry, "capsule", radius=attribute_text(radius), length=attribute_text(2.0 * half_length))
     else:
-        ET.SubElement(geometry, "box", size=_fmt(2.0 * np.asarray(shape.size)))
+        ET.SubElement(geometry, "box", size=attribute_text(2.0 * np.asarray(shape.size)))
 
 
 def _shape(link: ET.Element, shape: Shape) -> None:
@@ -45,16 +41,25 @@ def _shape(link: ET.Element, shape: Shape) -> None:
         _geometry(element, shape)
         if tag == "visual":
             material = ET.SubElement(element, "material", name=f"{shape.name}_colour")
-            ET.SubElement(material, "color", rgba=_fmt(shape.rgba))
+            ET.SubElement(material, "color", rgba=attribute_text(shape.rgba))
 
 
 def _link(robot: ET.Element, link: Link) -> None:
     element = ET.SubElement(robot, "link", name=link.name)
     inertial = ET.SubElement(element, "inertial")
     _origin(inertial, link.inertial.center)
-    ET.SubElement(inertial, "mass", value=_fmt(link.inertial.mass))
+    ET.SubElement(inertial, "mass", value=attribute_text(link.inertial.mass))
     ixx, iyy, izz = link.inertial.diagonal
-    ET.SubElement(inertial, "inertia", ixx=_fmt(ixx), iyy=_fmt(iyy), izz=_fmt(izz), ixy="0", ixz="0", iyz="0")
+    ET.SubElement(
+        inertial,
+        "inertia",
+        ixx=attribute_text(ixx),
+        iyy=attribute_text(iyy),
+        izz=attribute_text(izz),
+        ixy="0",
+        ixz="0",
+        iyz="0",
+    )
     for shape in link.shapes:
         _shape(element, shape)
 
@@ -67,10 +72,12 @@ def _joint(robot: ET.Element, parent: Link, child: Link) -> None:
     ET.SubElement(element, "child", link=child.name)
     _origin(element, child.pose.position, rpy_from_matrix(child.pose.rotation))
     if joint is not None:
-        ET.SubElement(element, "axis", xyz=_fmt(joint.axis))
+        ET.SubElement(element, "axis", xyz=attribute_text(joint.axis))
         lower, upper = joint.limits if joint.limits is not None else (-1e3, 1e3)
-        ET.SubElement(element, "limit", lower=_fmt(lower), upper=_fmt(upper), effort="1000", velocity="100")
-        ET.SubElement(element, "dynamics", damping=_fmt(joint.damping), friction="0")
+        ET.SubElement(
+            element, "limit", lower=attribute_text(lower), upper=attribute_text(upper), effort="1000", velocity="100"
+        )
+        ET.SubElement(element, "dynamics", damping=attribute_text(joint.damping), friction="0")
 
 
 def _tree(robot: ET.Element, link: Link) -> None:

@@ -385,12 +385,9 @@ class PybulletWorld(World):
             (owners[grasper].id, owners[grasper].links[pad]): pad for pad, grasper in names.PAD_GRASPER.items()
         }
         self._grasper = {
-            "robot": (self.robot_body.id, self.robot_body.links[names.GRIPPER]),
-            "human": (self.hand_body.id, self.hand_body.links[names.HAND_PALM]),
+            holder: (owners[holder].id, owners[holder].links[link]) for holder, link in self.neutral.grasp_links.items()
         }
-        self._grasps = Grasps(
-            {"robot": spec.robot.gripper.grasp_capacity, "human": spec.hand.grasp_capacity}, names.PAD_GRASPER
-        )
+        self._grasps = Grasps.of_scene(spec)
         self._constraints: dict[str, int] = {}
         self.robot = PybulletFreeFlyer(self)
         self.gripper = PybulletGripper(self)
@@ -406,7 +403,7 @@ class PybulletWorld(World):
         """Hold the hand at rest; a giver's hand starts closed around the object."""
         self.hand.command(HandCommand(0.0, spec.layout.hand, 0.0))
         if spec.layout.hand_holds_object:
-            touching = spec.object.half_size[1] - 0.5 * spec.hand.closed_gap - 2e-4
+            touching = names.pad_opening_on_object(spec)
             for name in names.HAND_PADS:
                 pb.resetJointState(
                     self.hand_body.id, self.hand_body.joints[name], touching, physicsClientId=self.client
