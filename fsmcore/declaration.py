@@ -154,6 +154,10 @@ class Sequence:
         """The terminal at ``path``, if it is one."""
         return next((terminal for terminal in self.terminals if terminal.name == path), None)
 
+    def initial_leaf(self) -> str:
+        """The leaf an episode starts in: the first leaf of the first phase."""
+        return self.first_leaf(self.phases[0].name)
+
     def first_leaf(self, path: str) -> str:
         """The leaf entered when ``path`` (a leaf, phase or terminal) is entered."""
         node = self._node(path)

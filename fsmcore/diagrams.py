@@ -26,6 +26,7 @@ from pathlib import Path
 
 import graphviz
 
+from fsmcore.declaration import SEPARATOR
 from fsmcore.episode import Episode
 from fsmcore.machine import CompiledSequence
 
@@ -82,8 +83,8 @@ def _mermaid(sequence: CompiledSequence, active: str | None) -> str:
     text = str(sequence.graph_machine("mermaid").get_graph().draw(None))
     if active is None:
         return text
-    name = active.rpartition(".")[2]
-    top = active.split(".")[0]
+    name = active.rpartition(SEPARATOR)[2]
+    top = active.split(SEPARATOR)[0]
     marked = {
         f'state "{name}" as {active}': f'state "{name} (active)" as {active}',
         f"Class {top} s_default": f"Class {top} {ACTIVE_CLASS}",

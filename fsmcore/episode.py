@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, fields
 
+from fsmcore.checks import require_positive_finite
 from fsmcore.controllers.impedance import ImpedanceBehavior
 from fsmcore.geometry import Pose
 from fsmcore.interfaces import World
@@ -38,9 +38,7 @@ class Thresholds:
 
     def __post_init__(self) -> None:
         for spec_field in fields(self):
-            value = getattr(self, spec_field.name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f"threshold {spec_field.name} must be a positive finite number, got {value!r}")
+            require_positive_finite(getattr(self, spec_field.name), f"threshold {spec_field.name}")
         for name in ("beta", "open_aperture"):
             if getattr(self, name) >= 1.0:
                 raise ValueError(f"threshold {name} is an aperture and must be below 1, got {getattr(self, name)!r}")

@@ -145,11 +145,6 @@ def cross(a: Vector, b: Vector) -> Vector:
     return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
 
 
-def skew(v: Vector) -> Vector:
-    """Cross-product matrix: ``skew(a) @ b == np.cross(a, b)``."""
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
-
-
 @dataclass(frozen=True)
 class Pose:
     """A position (m) and an orientation (unit quaternion, w first) in one frame."""

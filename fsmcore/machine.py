@@ -106,7 +106,7 @@ class CompiledSequence:
             self.states[path] = self._compile_leaf(path, state)
         for terminal in sequence.terminals:
             self.states[terminal.name] = CompiledState(terminal.name, (), (), None, None, terminal)
-        self.initial = sequence.first_leaf(sequence.phases[0].name)
+        self.initial = sequence.initial_leaf()
 
     def _resolve(self, source: str, target: str) -> str:
         try:

@@ -24,6 +24,7 @@ from typing import Protocol
 
 import numpy as np
 
+from fsmcore.checks import require_positive_finite
 from fsmcore.declaration import TerminalKind
 from fsmcore.episode import Episode
 from fsmcore.geometry import Pose, norm
@@ -112,9 +113,7 @@ class RunConfig:
 
     def __post_init__(self) -> None:
         for name in ("control_rate", "time_budget"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+            require_positive_finite(getattr(self, name), name)
 
     def steps_per_tick(self, timestep: float) -> int:
         """Physics steps between two control ticks.
@@ -228,6 +227,7 @@ class EpisodeRunner:
         self._state = sequence.states[sequence.initial]
         self._abort_reason: str | None = None
         self._timed_out = False
+        self._unstable = False
         self._row = np.empty(len(COLUMNS))
 
     @property
@@ -248,19 +248,16 @@ class EpisodeRunner:
 
     def _take(self, exit_: CompiledExit) -> None:
         episode = self.episode
+        for event in exit_.emit:
+            episode.emit(event)
         if exit_.retry is not None:
             count = episode.counters.get(exit_.retry.counter, 0) + 1
-            for event in exit_.emit:
-                episode.emit(event)
             if count > exit_.retry.limit:
                 episode.emit(Event.RETRY_LIMIT, f"{exit_.retry.counter} tried {exit_.retry.limit} times")
                 self._fire(RETRY_LIMIT_TRIGGER)
                 return
             episode.counters[exit_.retry.counter] = count
             episode.emit(Event.RETRY, f"{exit_.retry.counter} {count}/{exit_.retry.limit}")
-        else:
-            for event in exit_.emit:
-                episode.emit(event)
         self._fire(exit_.trigger)
 
     def _step_machine(self) -> None:
@@ -334,6 +331,7 @@ class EpisodeRunner:
                 world.step(steps)
                 instability = world.instability()
                 if instability is not None:
+                    self._unstable = True
                     self._abort(f"unstable simulation: {instability}")
                     break
         except (ArithmeticError, np.linalg.LinAlgError) as error:
@@ -349,7 +347,7 @@ class EpisodeRunner:
         world = self.world
         trace = self.episode.trace
         aborted_terminal = self.sequence.terminal_kind(self.state) is TerminalKind.ABORTED
-        stable = self._abort_reason is None or not self._abort_reason.startswith("unstable")
+        stable = not self._unstable
         verdict = self.success(world, trace) if stable else Verdict(False, ("the physics went unstable",))
         if self._abort_reason is not None:
             outcome, reason = Outcome.ABORTED, self._abort_reason

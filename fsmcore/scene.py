@@ -18,6 +18,7 @@ from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 
+from fsmcore.checks import require_positive_finite
 from fsmcore.geometry import Pose, Vector, quat_from_axis_angle
 
 
@@ -27,10 +28,8 @@ def _check_positive(owner: object) -> None:
         value = getattr(owner, spec_field.name)
         values = value if isinstance(value, tuple) else (value,)
         for item in values:
-            if isinstance(item, float) and not (np.isfinite(item) and item > 0.0):
-                raise ValueError(
-                    f"{type(owner).__name__}.{spec_field.name} must be a positive finite number, got {value!r}"
-                )
+            if isinstance(item, float):
+                require_positive_finite(item, f"{type(owner).__name__}.{spec_field.name}", shown=value)
 
 
 @dataclass(frozen=True)
@@ -64,11 +63,6 @@ class GripperSpec:
         _check_positive(self)
 
     @property
-    def max_opening(self) -> float:
-        """Distance between the finger pads when fully open (m)."""
-        return self.closed_gap + 2.0 * self.finger_travel
-
-    @property
     def grasp_capacity(self) -> float:
         """Largest load the two pads hold by friction before the object slips (N)."""
         return 2.0 * self.friction * self.grip_force
@@ -92,8 +86,6 @@ class FreeFlyerSpec:
     """Proximal ("tilt", about the body's y axis) joint range (rad)."""
     pan_range: tuple[float, float] = (-1.5708, 1.5708)
     """Distal ("pan", about the arm's z axis) joint range (rad)."""
-    arm_joint_speed: float = 0.12
-    """Astrobee's arm joint speed limit (rad/s)."""
     joint_rotor_inertia: float = 0.01
     """Inertia (kg m^2) of each arm joint's gearmotor rotor as the joint feels it (rotor inertia times
     the gear ratio squared, typical of small high-ratio servos). Without it the light arm's joints
@@ -191,11 +183,6 @@ class HandSpec:
 
     def __post_init__(self) -> None:
         _check_positive(self)
-
-    @property
-    def max_opening(self) -> float:
-        """Distance between the pads when the hand is fully open (m)."""
-        return self.closed_gap + 2.0 * self.pad_travel
 
     @property
     def grasp_capacity(self) -> float:

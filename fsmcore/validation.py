@@ -150,11 +150,15 @@ _TYPE_WORDS = {float: "a number", int: "a whole number", str: "a string", bool: 
 
 @dataclass(frozen=True)
 class _Edge:
-    """A way out of a leaf: its label for messages, the leaf or terminal it enters, and whether it is counted."""
+    """A way out of a leaf: its label for messages, the leaf or terminal it enters, and whether it is counted.
+
+    ``exhausted`` marks the edge a retry takes past its limit.
+    """
 
     label: str
     target: str
     counted: bool
+    exhausted: bool = False
 
 
 class _Checker:
@@ -351,7 +355,7 @@ class _Checker:
             self.add(subject, "exits must be a tuple of Exit", path)
         for index, exit_ in enumerate(exits or ()):
             edges.extend(self._exit(path, f"{path}/exits/{index}", exit_))
-        exhausted = {edge.target for edge in edges if edge.label.startswith("retry limit of")}
+        exhausted = {edge.target for edge in edges if edge.exhausted}
         if len(exhausted) > 1:
             self.add(
                 subject,
@@ -376,7 +380,7 @@ class _Checker:
         if exit_.retry is not None:
             exhausted = self._retry(path, f"{key}/retry", exit_.retry)
             if exhausted is not None:
-                yield _Edge(f"retry limit of {label}", exhausted, counted=False)
+                yield _Edge(f"retry limit of {label}", exhausted, counted=False, exhausted=True)
         if target is not None:
             yield _Edge(label, target, counted=exit_.retry is not None)
 
@@ -420,7 +424,7 @@ def validate(
         return checker.problems
     states = dict(sequence.leaves())
     graph = {path: checker.state(path, state) for path, state in states.items()}
-    initial = sequence.first_leaf(sequence.phases[0].name)
+    initial = sequence.initial_leaf()
     _GraphChecks(checker, sequence, graph, initial).run()
     if not checker.unknown_action:
         _ImpedanceFlow(checker, states, graph, initial, catalog).run()

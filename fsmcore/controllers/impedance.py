@@ -182,12 +182,10 @@ class ImpedanceController:
 
     def error(self, ee_pose: Pose) -> Vector:
         """``x_tilde = x_d - x`` with the angle differences wrapped to (-pi, pi]."""
-        return np.concatenate(
-            (
-                self.setpoint.position - ee_pose.position,
-                wrap_angles(self._setpoint_rpy - rpy_from_matrix(ee_pose.rotation)),
-            )
-        )
+        return self._error(ee_pose.position, rpy_from_matrix(ee_pose.rotation))
+
+    def _error(self, position: Vector, ee_rpy: Vector) -> Vector:
+        return np.concatenate((self.setpoint.position - position, wrap_angles(self._setpoint_rpy - ee_rpy)))
 
     def _null_space_force(self, model: PaperModel, damping: float) -> Vector:
         mass, jacobian = model.mass, model.jacobian
@@ -202,9 +200,7 @@ class ImpedanceController:
         """
         model = PaperModel(plant, self.whole_body is not None)
         velocity = model.task_velocity
-        error = np.concatenate(
-            (self.setpoint.position - plant.ee_pose().position, wrap_angles(self._setpoint_rpy - model.ee_rpy))
-        )
+        error = self._error(plant.ee_pose().position, model.ee_rpy)
         force = model.jacobian.T @ (self.gains.stiffness @ error - self.gains.damping @ velocity)
         if self.whole_body is not None:
             force = force + self._null_space_force(model, self.whole_body.null_space_damping)

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fsmcore.checks import require_positive_finite
 from fsmcore.geometry import (
     Pose,
     Twist,
@@ -44,9 +45,7 @@ class MotionLimits:
 
     def __post_init__(self) -> None:
         for name in ("speed", "acceleration", "angular_speed", "angular_acceleration"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f"MotionLimits.{name} must be a positive finite number, got {value!r}")
+            require_positive_finite(getattr(self, name), f"MotionLimits.{name}")
 
 
 def _profile_duration(distance: float, speed: float, acceleration: float) -> float:
