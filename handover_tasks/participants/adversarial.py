@@ -26,7 +26,6 @@ from typing_extensions import override
 from fsmcore.geometry import Pose, norm
 from fsmcore.hand_source import SceneView
 from handover_tasks.participants.scripted import (
-    GRIPPER_OPEN,
     Script,
     ScriptedParticipant,
     far_end_grasp,
@@ -51,8 +50,7 @@ class EarlyPuller(ScriptedParticipant):
         yield from self.reach(lambda: far_end_grasp(view), 1.5 * t.reach_speed)
         yield from self.grip(1.0)
         yield from self.wait_until(view.holding, timeout=1.0)
-        rest = view.rest_pose
-        yield from self.reach(lambda: rest, t.pull_speed)
+        yield from self.return_to_rest(view, t.pull_speed)
 
 
 class EarlyLetGo(ScriptedParticipant):
@@ -67,15 +65,13 @@ class EarlyLetGo(ScriptedParticipant):
     @override
     def script(self, view: SceneView) -> Script:
         t = self.timing
-        yield from self.wait_until(lambda: view.signal_level() > 0.0 and view.gripper_aperture() >= GRIPPER_OPEN)
-        yield from self.pause(t.reaction)
+        yield from self.answer_signal(view, gripper_open=True)
         for _ in self.reach(lambda: placement(view), t.reach_speed):
             if _distance_to_seat(view) < self.early:
                 break
             yield
         yield from self.grip(0.0)
-        rest = view.rest_pose
-        yield from self.reach(lambda: rest, t.reach_speed)
+        yield from self.return_to_rest(view, t.reach_speed)
 
 
 def _distance_to_seat(view: SceneView) -> float:
@@ -96,12 +92,10 @@ class Bumper(ScriptedParticipant):
 
     @override
     def script(self, view: SceneView) -> Script:
-        t = self.timing
-        yield from self.wait_until(lambda: view.signal_level() > 0.0)
-        yield from self.pause(t.reaction)
+        yield from self.answer_signal(view)
         grasp = far_end_grasp(view)
         bump = Pose(grasp.position + self.overshoot * grasp.rotation[:, 0], grasp.quaternion)
-        yield from self.reach(lambda: bump, 1.5 * t.reach_speed)
+        yield from self.reach(lambda: bump, 1.5 * self.timing.reach_speed)
         yield from self.try_again(view, withdraw=0.15, wait=1.0)
 
 
@@ -119,9 +113,7 @@ class TugAndLetGo(ScriptedParticipant):
     @override
     def script(self, view: SceneView) -> Script:
         yield from self.take_hold(view)
-        held = self._pose
-        away = view.rest_pose.position - held.position
-        tugged = Pose(held.position + self.tug * away / norm(away), held.quaternion)
+        tugged = self.toward_rest(view, self.tug)
         yield from self.reach(lambda: tugged, self.tug / self.tug_time, shortest=self.tug_time)
         yield from self.grip(0.0, 0.1)
         yield from self.try_again(view, withdraw=0.1, wait=2.0)

@@ -8,7 +8,6 @@ from fsmcore.geometry import Pose
 from fsmcore.hand_source import SceneView
 from handover_tasks.participants.scripted import (
     GRIPPER_CLOSING,
-    GRIPPER_OPEN,
     Script,
     ScriptedParticipant,
     placement,
@@ -48,10 +47,8 @@ class WithdrawingGiver(ScriptedParticipant):
 
     @override
     def script(self, view: SceneView) -> Script:
-        t = self.timing
-        yield from self.wait_until(lambda: view.signal_level() > 0.0 and view.gripper_aperture() >= GRIPPER_OPEN)
-        yield from self.pause(t.reaction)
-        yield from self.reach(lambda: placement(view), t.reach_speed)
+        yield from self.answer_signal(view, gripper_open=True)
+        yield from self.reach(lambda: placement(view), self.timing.reach_speed)
         yield from self.wait_until(lambda: view.gripper_aperture() < GRIPPER_CLOSING)
         offered = self._pose
         back = Pose(offered.position + 0.5 * (view.rest_pose.position - offered.position), offered.quaternion)

@@ -31,6 +31,8 @@ GRIPPER_CLOSING = 0.85
 """... and as closing once it drops below this."""
 
 _UP = np.array([0.0, 0.0, 1.0])
+_TREMOR_FREQUENCY_RATIOS = np.array([1.0, 1.13, 0.87])
+"""The tremor's frequency on each axis over the person's tremor frequency."""
 
 
 @dataclass(frozen=True)
@@ -127,6 +129,7 @@ class ScriptedParticipant(HandSource):
         self._pose = Pose()
         self._closure = 0.0
         self._tremor_phase = np.zeros(3)
+        self._tremor_omega = np.zeros(3)
 
     def draw_timing(self, rng: np.random.Generator) -> Timing:
         """Called once by ``start``: this person's timing, drawn from the episode's generator."""
@@ -137,6 +140,7 @@ class ScriptedParticipant(HandSource):
         self.timing = self.draw_timing(rng)
         if self.timing.tremor > 0.0:
             self._tremor_phase = rng.uniform(0.0, 2.0 * math.pi, 3)
+            self._tremor_omega = 2.0 * math.pi * self.timing.tremor_frequency * _TREMOR_FREQUENCY_RATIOS
         self._view = view
         self._pose = view.hand_pose()
         self._closure = 1.0 if view.holding() else 0.0
@@ -153,11 +157,10 @@ class ScriptedParticipant(HandSource):
 
     def _trembling(self, pose: Pose, t: float) -> Pose:
         """``pose`` shaken by the person's tremor: three sines of slightly different frequencies."""
-        timing = self.timing
-        if timing.tremor == 0.0:
+        tremor = self.timing.tremor
+        if tremor == 0.0:
             return pose
-        omega = 2.0 * math.pi * timing.tremor_frequency * np.array([1.0, 1.13, 0.87])
-        return Pose(pose.position + timing.tremor * np.sin(omega * t + self._tremor_phase), pose.quaternion)
+        return Pose(pose.position + tremor * np.sin(self._tremor_omega * t + self._tremor_phase), pose.quaternion)
 
     def script(self, view: SceneView) -> Script:
         """The person's behaviour; the default stays where it is."""
@@ -232,11 +235,29 @@ class ScriptedParticipant(HandSource):
             raise RuntimeError(f"participant {self.name!r} was used before start()")
         return self._view
 
+    def answer_signal(self, view: SceneView, gripper_open: bool = False) -> Script:
+        """Wait for the robot's signal (and, with ``gripper_open``, its open gripper), then react."""
+        if gripper_open:
+            yield from self.wait_until(lambda: view.signal_level() > 0.0 and view.gripper_aperture() >= GRIPPER_OPEN)
+        else:
+            yield from self.wait_until(lambda: view.signal_level() > 0.0)
+        yield from self.pause(self.timing.reaction)
+
+    def toward_rest(self, view: SceneView, distance: float) -> Pose:
+        """The hand's pose now, moved ``distance`` m straight towards its rest position."""
+        start = self._pose
+        away = view.rest_pose.position - start.position
+        return Pose(start.position + distance * away / norm(away), start.quaternion)
+
+    def return_to_rest(self, view: SceneView, speed: float) -> Script:
+        """Move the hand back to its rest pose at ``speed``."""
+        rest = view.rest_pose
+        yield from self.reach(lambda: rest, speed)
+
     def take_hold(self, view: SceneView) -> Script:
         """Once signalled, reach for the object the robot offers and grip it."""
         t = self.timing
-        yield from self.wait_until(lambda: view.signal_level() > 0.0)
-        yield from self.pause(t.reaction)
+        yield from self.answer_signal(view)
         yield from self.approach(lambda: far_end_grasp(view), t.reach_speed)
         yield from self.grip(1.0)
         yield from self.wait_until(view.holding, timeout=1.0)
@@ -249,9 +270,7 @@ class ScriptedParticipant(HandSource):
 
     def try_again(self, view: SceneView, withdraw: float, wait: float) -> Script:
         """Withdraw the hand ``withdraw`` m towards rest, wait ``wait`` s, then receive as usual."""
-        start = self._pose
-        away = view.rest_pose.position - start.position
-        back = Pose(start.position + withdraw * away / norm(away), start.quaternion)
+        back = self.toward_rest(view, withdraw)
         yield from self.reach(lambda: back, self.timing.reach_speed)
         yield from self.pause(wait)
         yield from self.receive(view)
@@ -262,12 +281,10 @@ class ScriptedParticipant(HandSource):
         ``offer`` is where the hand goes (default: ``placement``, the object centred in the gripper).
         """
         t = self.timing
-        yield from self.wait_until(lambda: view.signal_level() > 0.0 and view.gripper_aperture() >= GRIPPER_OPEN)
-        yield from self.pause(t.reaction)
+        yield from self.answer_signal(view, gripper_open=True)
         yield from self.approach(offer or (lambda: placement(view)), t.reach_speed)
         yield from self.wait_until(view.robot_holding)
         yield from self.pause(t.let_go_delay)
         yield from self.grip(0.0)
         yield from self.wait_until(lambda: not view.holding(), timeout=1.0)
-        rest = view.rest_pose
-        yield from self.reach(lambda: rest, t.reach_speed)
+        yield from self.return_to_rest(view, t.reach_speed)
