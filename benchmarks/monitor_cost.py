@@ -13,14 +13,12 @@ from __future__ import annotations
 import argparse
 import statistics
 import time
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
 
-import fsmcore.runner as runner_module
 from fsmcore.episode import Episode
 from fsmcore.machine import CompiledSequence
 from fsmcore.monitors import invariants
-from fsmcore.runner import Monitor
+from fsmcore.runner import HandForceLimit, Monitor
+from handover_tasks.sequences import SequenceOptions
 from handover_tasks.session import HandoverRun, run_handover
 from handover_tasks.tasks import TASKS
 
@@ -54,16 +52,6 @@ def _timer_overhead() -> float:
     return (time.perf_counter() - start) / count
 
 
-@contextmanager
-def invariants_replaced(make: Callable[[CompiledSequence], tuple[Monitor, ...]]) -> Iterator[None]:
-    original = runner_module.invariants  # type: ignore[attr-defined]
-    runner_module.invariants = make  # type: ignore[attr-defined, assignment]
-    try:
-        yield
-    finally:
-        runner_module.invariants = original  # type: ignore[attr-defined]
-
-
 def _net(spent: dict[str, list[float]], overhead: float) -> dict[str, float]:
     """Seconds per check of each monitor, less the timer's own cost."""
     return {name: seconds / count - overhead for name, (seconds, count) in spent.items()}
@@ -78,23 +66,22 @@ def main() -> None:
     print(f"timer overhead {overhead * 1e6:.3f} us per check, subtracted")
     print(f"{'task':<16}{'ticks':>8}{'wall_s_with':>13}{'wall_s_without':>16}{'us_per_tick_all_invariants':>28}")
     for task in TASKS:
+        sequence = CompiledSequence(TASKS[task].build(SequenceOptions()))
         with_times, without_times, per_tick = [], [], []
         for _ in range(arguments.repeats):
             spent: dict[str, list[float]] = {}
-
-            def timed(sequence: CompiledSequence, spent: dict[str, list[float]] = spent) -> tuple[Monitor, ...]:
-                return tuple(Timed(monitor, spent) for monitor in invariants(sequence))
-
-            with invariants_replaced(timed):
-                result = run_handover(HandoverRun(task=task))
+            timed: tuple[Monitor, ...] = (
+                HandForceLimit(),
+                *(Timed(monitor, spent) for monitor in invariants(sequence)),
+            )
+            result = run_handover(HandoverRun(task=task), monitors=timed)
             with_times.append(result.wall_time)
             per_tick.append(sum(_net(spent, overhead).values()) * 1e6)
             for name, (seconds, count) in spent.items():
                 total = totals.setdefault(name, [0.0, 0.0])
                 total[0] += seconds
                 total[1] += count
-            with invariants_replaced(lambda _sequence: ()):
-                without_times.append(run_handover(HandoverRun(task=task)).wall_time)
+            without_times.append(run_handover(HandoverRun(task=task), monitors=(HandForceLimit(),)).wall_time)
         print(
             f"{task:<16}{result.ticks:>8}{statistics.median(with_times):>13.3f}"
             f"{statistics.median(without_times):>16.3f}{statistics.median(per_tick):>28.2f}"

@@ -29,13 +29,13 @@ import time
 from collections.abc import Iterator
 from dataclasses import dataclass
 
+from fsmcore.interfaces import Holder
 from fsmcore.runner import EpisodeResult, Outcome
+from handover_tasks.behaviors import BEHAVIORS
 from handover_tasks.participants import ADVERSARIAL, PARTICIPANTS
 from handover_tasks.sequences import ReleaseRule, SequenceOptions
 from handover_tasks.session import HandoverRun, run_handover
 from handover_tasks.tasks import TASKS
-
-BEHAVIORS = ("rigid", "compliant")
 
 
 @dataclass(frozen=True)
@@ -67,8 +67,8 @@ def cause(result: EpisodeResult) -> str:
         return "aborted: " + result.reason.split(":")[0]
     failed = [reason for reason in result.verdict.reasons if reason.startswith("FAILED")]
     if failed and "held by" in failed[0]:
-        holder = failed[0].split("held by ")[1].split(" ")[0]
-        return "object floating free" if holder == "none" else f"held by {holder}"
+        holder = result.holder_at_end
+        return "object floating free" if holder is Holder.NONE else f"held by {holder.value}"
     return "failed: " + (failed[0].removeprefix("FAILED ") if failed else result.reason)
 
 

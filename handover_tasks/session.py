@@ -20,7 +20,7 @@ from fsmcore.hand_source import HandSource
 from fsmcore.primitives import CATALOG, Catalog
 from fsmcore.registry import make_world
 from fsmcore.robot import Robot
-from fsmcore.runner import EpisodeResult, EpisodeRunner, RunConfig, TickObserver
+from fsmcore.runner import EpisodeResult, EpisodeRunner, Monitor, RunConfig, TickObserver
 from fsmcore.scene import SceneSpec
 from fsmcore.trace import Trace
 from fsmcore.validation import compile_checked
@@ -103,7 +103,10 @@ class HandoverRun:
 
 
 def run_handover(
-    run: HandoverRun, hand_source: HandSource | None = None, observers: Sequence[TickObserver] = ()
+    run: HandoverRun,
+    hand_source: HandSource | None = None,
+    observers: Sequence[TickObserver] = (),
+    monitors: Sequence[Monitor] | None = None,
 ) -> EpisodeResult:
     """Validate the sequence, build the scene in the chosen backend, run the sequence once and judge it.
 
@@ -111,6 +114,8 @@ def run_handover(
         run: the choices.
         hand_source: drives the hand instead of the one ``run.participant`` names.
         observers: see every control tick (viewers, video).
+        monitors: checked at every tick instead of the default ones (the hand-force limit and every
+            invariant of ``fsmcore.monitors``); they keep state, so pass fresh ones for each episode.
 
     Raises:
         SequenceError: the sequence does not validate; nothing has run.
@@ -141,6 +146,7 @@ def run_handover(
             task.judge(HANDOVER_POSE, run.thresholds),
             HANDOVER_POSE,
             run.config,
+            monitors=monitors,
             observers=observers,
             seed=run.seed,
         )

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from collections.abc import Iterable
 from pathlib import Path
 
@@ -85,3 +86,31 @@ def task_or_all(parser: argparse.ArgumentParser, all_help: str) -> argparse._Mut
     choice.add_argument("--task", help="a shipped task (see 'handover list')")
     choice.add_argument("--all", type=Path, metavar="DIR", help=all_help)
     return choice
+
+
+def write_files(folder: Path, contents: Iterable[tuple[str, bytes]]) -> list[Path]:
+    """Write each ``(file name, content)`` into ``folder``, made if missing; return the paths in order."""
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for name, content in contents:
+        path = folder / name
+        path.write_bytes(content)
+        paths.append(path)
+    return paths
+
+
+def report_written(paths: Iterable[Path]) -> int:
+    """Say which files were written; the sub-command's exit code."""
+    for path in paths:
+        print(f"wrote {path}")
+    return EXIT_SUCCESS
+
+
+def deliver(content: bytes, out: Path | None) -> int:
+    """Write ``content`` (UTF-8 text unless ``out`` is given) to standard output, or to ``out`` and say so."""
+    if out is None:
+        sys.stdout.write(content.decode("utf-8"))
+        return EXIT_SUCCESS
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_bytes(content)
+    return report_written((out,))

@@ -10,12 +10,11 @@ and a test fails when it is stale.
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 from fsmcore.diagrams import TEXT_FORMATS, DiagramFormat, GraphvizNotInstalledError, render
 from fsmcore.machine import CompiledSequence
-from handover_tasks.cli.common import EXIT_SUCCESS, InputError, one_of, task_or_all
+from handover_tasks.cli.common import InputError, deliver, one_of, report_written, task_or_all, write_files
 from handover_tasks.sequence_files import load
 from handover_tasks.sequences import SequenceOptions
 from handover_tasks.tasks import TASKS
@@ -43,14 +42,11 @@ def task_sequence(task: str) -> CompiledSequence:
 
 def write_all(folder: Path) -> list[Path]:
     """Write ``TASK.mmd`` and ``TASK.dot`` for every shipped task; return the paths."""
-    folder.mkdir(parents=True, exist_ok=True)
-    paths = []
+    files: list[tuple[str, bytes]] = []
     for task in TASKS:
-        for form in TEXT_FORMATS:
-            path = folder / f"{task}{form.suffix}"
-            path.write_bytes(render(task_sequence(task), form))
-            paths.append(path)
-    return paths
+        sequence = task_sequence(task)
+        files.extend((f"{task}{form.suffix}", render(sequence, form)) for form in TEXT_FORMATS)
+    return write_files(folder, files)
 
 
 def _sequence(arguments: argparse.Namespace) -> CompiledSequence:
@@ -65,9 +61,7 @@ def _sequence(arguments: argparse.Namespace) -> CompiledSequence:
 def handle(arguments: argparse.Namespace) -> int:
     """Print or write the diagram(s)."""
     if arguments.all is not None:
-        for path in write_all(arguments.all):
-            print(f"wrote {path}")
-        return EXIT_SUCCESS
+        return report_written(write_all(arguments.all))
     try:
         form = DiagramFormat(arguments.format)
     except ValueError:
@@ -81,10 +75,4 @@ def handle(arguments: argparse.Namespace) -> int:
         drawn = render(sequence, form, arguments.active)
     except (ValueError, GraphvizNotInstalledError) as error:
         raise InputError(str(error)) from None
-    if arguments.out is None:
-        sys.stdout.write(drawn.decode("utf-8"))
-    else:
-        arguments.out.parent.mkdir(parents=True, exist_ok=True)
-        arguments.out.write_bytes(drawn)
-        print(f"wrote {arguments.out}")
-    return EXIT_SUCCESS
+    return deliver(drawn, arguments.out)

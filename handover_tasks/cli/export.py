@@ -7,10 +7,9 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
-from handover_tasks.cli.common import EXIT_SUCCESS, one_of, task_or_all
+from handover_tasks.cli.common import deliver, one_of, report_written, task_or_all, write_files
 from handover_tasks.sequence_files import export
 from handover_tasks.tasks import TASKS
 
@@ -27,26 +26,11 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
 
 def write_all(folder: Path) -> list[Path]:
     """Write ``TASK.yaml`` for every shipped task; return the paths."""
-    folder.mkdir(parents=True, exist_ok=True)
-    paths = []
-    for task in TASKS:
-        path = folder / f"{task}.yaml"
-        path.write_text(export(task))
-        paths.append(path)
-    return paths
+    return write_files(folder, ((f"{task}.yaml", export(task).encode("utf-8")) for task in TASKS))
 
 
 def handle(arguments: argparse.Namespace) -> int:
     """Print or write the sequence file(s)."""
     if arguments.all is not None:
-        for path in write_all(arguments.all):
-            print(f"wrote {path}")
-        return EXIT_SUCCESS
-    text = export(one_of("task", arguments.task, TASKS))
-    if arguments.out is None:
-        sys.stdout.write(text)
-    else:
-        arguments.out.parent.mkdir(parents=True, exist_ok=True)
-        arguments.out.write_text(text)
-        print(f"wrote {arguments.out}")
-    return EXIT_SUCCESS
+        return report_written(write_all(arguments.all))
+    return deliver(export(one_of("task", arguments.task, TASKS)).encode("utf-8"), arguments.out)

@@ -108,7 +108,6 @@ def _choices(arguments: argparse.Namespace) -> HandoverRun:
     task = one_of("task", (loaded.task if loaded else arguments.task) or DEFAULT_TASK, TASKS)
     backend = one_of("backend", arguments.backend, registered_backends())
     behavior = one_of("behavior", arguments.behavior, BEHAVIORS)
-    participant = arguments.participant or TASKS[task].default_participant
     release_rule = ReleaseRule(one_of("release rule", arguments.release_rule, [rule.value for rule in ReleaseRule]))
     if loaded and (arguments.wait_timeout is not None or arguments.retries is not None):
         raise InputError("--wait-timeout and --retries apply to the shipped tasks; a sequence file declares its own")
@@ -119,7 +118,7 @@ def _choices(arguments: argparse.Namespace) -> HandoverRun:
         task=task,
         backend=backend,
         behavior=behavior,
-        participant=participant,
+        participant=arguments.participant,
         seed=arguments.seed,
         thresholds=Thresholds(**{**(document.thresholds if document else {}), **given}),
         options=SequenceOptions(

@@ -60,7 +60,7 @@ def _setups(arguments: argparse.Namespace) -> list[ValidationSetup]:
     backend = one_of("backend", arguments.backend, registered_backends())
     behavior = one_of("behavior", arguments.behavior, [*BEHAVIORS, BOTH])
     axis = one_of("axis", arguments.axis, AXES, plural="axes")
-    names = ["rigid", "compliant"] if behavior == BOTH else [behavior]
+    names = list(BEHAVIORS) if behavior == BOTH else [behavior]
     setups = [
         ValidationSetup(
             BEHAVIORS[name],

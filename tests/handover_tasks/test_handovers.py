@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from fsmcore.episode import Episode
 from fsmcore.interfaces import Holder
 from fsmcore.runner import EpisodeResult, Outcome
 from fsmcore.trace import COLUMNS, HOLDER_CODES, EventEntry
@@ -171,3 +172,20 @@ def test_the_person_must_pull_harder_on_the_rigid_robot() -> None:
         return float(np.linalg.norm(force[window], axis=1).max())
 
     assert pull_before_release("rigid") > 2.0 * pull_before_release("compliant")
+
+
+class _RefusesTheFirstSignal:
+    """A user's monitor: the robot must not signal at all."""
+
+    name = "no_signal"
+
+    def check(self, episode: Episode) -> str | None:
+        return "the robot signalled" if episode.robot.plant.signal_level() > 0.0 else None
+
+
+def test_run_handover_checks_the_monitors_it_is_given_instead_of_the_defaults() -> None:
+    result = run_handover(HandoverRun(task="robot-to-human"), monitors=(_RefusesTheFirstSignal(),))
+    assert result.outcome is Outcome.ABORTED
+    assert result.reason == "no_signal: the robot signalled"
+    assert result.trace.first("signal") is not None
+    assert result.trace.first("release") is None
