@@ -112,6 +112,13 @@ def _retraction(then: tuple[Exit, ...], options: SequenceOptions) -> Phase:
     )
 
 
+def _to_handover(options: SequenceOptions) -> State:
+    """The last state of every approach: fly to the handover location, then begin the transfer."""
+    return _move(
+        "move_to_handover", "handover", (Exit(call("arrived"), "transfer"),), "move to the handover location", options
+    )
+
+
 def robot_to_human_phases(options: SequenceOptions, *, fetch: bool = True, then: str = "done") -> tuple[Phase, ...]:
     """The robot gives: approach (fetch the object unless already holding it), transfer, retraction."""
     fetching = (
@@ -127,10 +134,7 @@ def robot_to_human_phases(options: SequenceOptions, *, fetch: bool = True, then:
             description="grasp the object",
         ),
     )
-    to_handover = _move(
-        "move_to_handover", "handover", (Exit(call("arrived"), "transfer"),), "move to the handover location", options
-    )
-    approach = Phase("approach", (*(fetching if fetch else ()), to_handover), "approach")
+    approach = Phase("approach", (*(fetching if fetch else ()), _to_handover(options)), "approach")
     transfer = Phase(
         "transfer",
         (
@@ -161,13 +165,7 @@ def human_to_robot_phases(options: SequenceOptions, *, then: tuple[Exit, ...] | 
                 "move_to_handover",
                 "open the gripper (intent to receive)",
             ),
-            _move(
-                "move_to_handover",
-                "handover",
-                (Exit(call("arrived"), "transfer"),),
-                "move to the handover location",
-                options,
-            ),
+            _to_handover(options),
         ),
         "approach",
     )
