@@ -10,7 +10,7 @@ import pybullet as pb
 
 from backends.model import Link
 from backends.pybullet.urdf import urdf
-from fsmcore.geometry import Vector
+from fsmcore.geometry import Pose, Twist, Vector
 
 
 def xyzw(quat: Vector) -> list[float]:
@@ -55,6 +55,16 @@ class Body:
     def joint_states(self, joints: Sequence[int]) -> list[tuple[float, float]]:
         """Position and velocity of each of ``joints``."""
         return [(state[0], state[1]) for state in pb.getJointStates(self.id, joints, physicsClientId=self.client)]
+
+    def base_pose(self) -> Pose:
+        """Where the base link is."""
+        position, orientation = pb.getBasePositionAndOrientation(self.id, physicsClientId=self.client)
+        return Pose(np.array(position), wxyz(orientation))
+
+    def base_twist(self) -> Twist:
+        """The base link's linear and angular velocity, in the world frame."""
+        linear, angular = pb.getBaseVelocity(self.id, physicsClientId=self.client)
+        return Twist(np.array(linear), np.array(angular))
 
     def link_state(self, link: int) -> tuple[Vector, Vector, Vector, Vector, Vector]:
         """A link's centre of mass, its velocity and angular velocity, and its URDF frame (position, orientation)."""

@@ -70,19 +70,11 @@ class PybulletFreeFlyer(FreeFlyer):
 
     @override
     def base_pose(self) -> Pose:
-        def read() -> Pose:
-            position, orientation = pb.getBasePositionAndOrientation(self._body.id, physicsClientId=self._client)
-            return Pose(np.array(position), wxyz(orientation))
-
-        return self._readings.get_or("base_pose", read)
+        return self._readings.get_or("base_pose", self._body.base_pose)
 
     @override
     def base_twist(self) -> Twist:
-        def read() -> Twist:
-            linear, angular = pb.getBaseVelocity(self._body.id, physicsClientId=self._client)
-            return Twist(np.array(linear), np.array(angular))
-
-        return self._readings.get_or("base_twist", read)
+        return self._readings.get_or("base_twist", self._body.base_twist)
 
     def gripper_link_state(self) -> tuple[Vector, Vector, Vector, Vector, Vector]:
         """The gripper link's centre of mass, velocities and frame (``Body.link_state``)."""
@@ -496,16 +488,11 @@ class PybulletWorld(World):
 
     @override
     def object_pose(self) -> Pose:
-        def read() -> Pose:
-            position, orientation = pb.getBasePositionAndOrientation(self.object_body.id, physicsClientId=self.client)
-            return Pose(np.array(position), wxyz(orientation))
-
-        return self.readings.get_or("object_pose", read)
+        return self.readings.get_or("object_pose", self.object_body.base_pose)
 
     @override
     def object_twist(self) -> Twist:
-        linear, angular = pb.getBaseVelocity(self.object_body.id, physicsClientId=self.client)
-        return Twist(np.array(linear), np.array(angular))
+        return self.readings.get_or("object_twist", self.object_body.base_twist)
 
     @override
     def holder(self) -> Holder:
