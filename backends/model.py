@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from fsmcore.engine.scene import GRASP_SITE_DEPTH, SceneSpec
+from fsmcore.engine.scene import GRASP_SITE_DEPTH, SceneSpec, facing
 from fsmcore.geometry import IDENTITY_QUAT, Pose, Vector, quat_conj, quat_mul
 
 ROBOT = "robot"
@@ -162,9 +162,11 @@ class Model:
         hand: the person's arm chain, its root fixed to the world.
         servos: the hand's arm and pads.
         fingers: the gripper's fingers.
-        locked: arm joints held at 0 (the paper's fixed arm).
+        locked: arm joints held where they start (the paper's fixed arm).
         grasp_links: the link that holds the object for the robot and for the person.
         range_reach: the palm range sensor detects what is closer than this (m).
+        start: joints that start away from 0 (rad or m), by name: Astrobee's arm starts stowed. An
+            engine sets them before anything else reads the state, and its locks hold them there.
     """
 
     robot: Link
@@ -175,6 +177,7 @@ class Model:
     locked: tuple[str, ...]
     grasp_links: dict[str, str] = field(default_factory=dict)
     range_reach: float = 0.0
+    start: dict[str, float] = field(default_factory=dict)
 
     def links(self) -> list[Link]:
         """Every link of the scene."""
@@ -271,10 +274,26 @@ def _pads(
     return links[0], links[1]
 
 
+def _arm_mount(spec: SceneSpec) -> tuple[Pose, tuple[float, float, float], tuple[float, float, float]]:
+    """Where the arm's proximal joint sits on the body, its tilt axis, and where the flashlight is.
+
+    The paper's arm looks forward (+x) from the front face, its tilt about +y. Astrobee's looks aft from
+    its bay: the proximal frame is turned half a turn about z, and its tilt axis is -y in that frame (as
+    in ``macro_perching_arm.urdf.xacro``), so that positive tilt folds the arm up along the aft face. The
+    flashlight is on the face the arm works from, the one the person sees.
+    """
+    robot = spec.robot
+    half = 0.5 * robot.base_size
+    if robot.perching is None:
+        return Pose.of(robot.arm_mount), (0.0, 1.0, 0.0), (half + 0.001, 0.09, 0.09)
+    return Pose(robot.arm_mount, facing(math.pi)), (0.0, -1.0, 0.0), (-half - 0.001, 0.09, 0.09)
+
+
 def _robot(spec: SceneSpec) -> Link:
     robot = spec.robot
     grip = robot.gripper
     half = 0.5 * robot.base_size
+    mount, tilt_axis, flashlight = _arm_mount(spec)
     palm_x = grip.palm_half_size[0]
     fingers = _pads(
         FINGERS,
@@ -319,9 +338,9 @@ def _robot(spec: SceneSpec) -> Link:
     )
     proximal = Link(
         "proximal",
-        Pose.of(robot.arm_mount),
+        mount,
         _with_rotor(_shape_inertial(proximal_shape), 1, robot.joint_rotor_inertia),
-        Joint(ARM_JOINTS[0], JointKind.HINGE, (0.0, 1.0, 0.0), robot.tilt_range),
+        Joint(ARM_JOINTS[0], JointKind.HINGE, tilt_axis, robot.tilt_range),
         (proximal_shape,),
         children=(distal,),
     )
@@ -331,7 +350,7 @@ def _robot(spec: SceneSpec) -> Link:
         Inertial(robot.base_mass, robot.base_inertia),
         Joint("robot_free", JointKind.FREE),
         (Shape("robot_body", "box", (half, half, half), rgba=ROBOT_RGBA),),
-        (Site(FLASHLIGHT, (half + 0.001, 0.09, 0.09)),),
+        (Site(FLASHLIGHT, flashlight),),
         (proximal,),
     )
 
@@ -431,4 +450,13 @@ def build_model(spec: SceneSpec) -> Model:
         locked=ARM_JOINTS,
         grasp_links={"robot": GRIPPER, "human": HAND_PALM},
         range_reach=grip.finger_length + _PAD_CLEARANCE,
+        start=arm_start(spec),
     )
+
+
+def arm_start(spec: SceneSpec) -> dict[str, float]:
+    """The arm joints' start angles (rad) that are not 0: Astrobee's arm starts stowed."""
+    perching = spec.robot.perching
+    if perching is None:
+        return {}
+    return {name: angle for name, angle in zip(ARM_JOINTS, perching.stowed, strict=True) if angle != 0.0}

@@ -17,7 +17,7 @@ does robot-to-human's grasp of the floating object closing on nothing.
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from fsmcore.checks import require_positive_finite
 from fsmcore.errors import ConfigError
@@ -56,6 +56,8 @@ class SequenceOptions:
         grasp_retries: failed grasp checks retried before the robot gives up.
         retreat: how far (m) the robot backs away from the handover location.
         release_rule: when the giving robot lets go of the object (see ``ReleaseRule``).
+        perching_arm: the robot carries Astrobee's arm, which is deployed at the start of the approach
+            and stowed at the end of the retraction.
     """
 
     wait_timeout: float = 20.0
@@ -63,6 +65,7 @@ class SequenceOptions:
     grasp_retries: int = 3
     retreat: float = 0.4
     release_rule: ReleaseRule = ReleaseRule.SPEED
+    perching_arm: bool = False
 
     def __post_init__(self) -> None:
         for name in ("wait_timeout", "move_timeout"):
@@ -94,7 +97,19 @@ def _activate_and_signal(then: str) -> tuple[State, State]:
     )
 
 
+def _deploying(first: str, options: SequenceOptions) -> tuple[State, ...]:
+    """Astrobee's arm deploys before ``first``, the approach's first state; nothing for the paper's fixed arm."""
+    if not options.perching_arm:
+        return ()
+    return (_state("deploy_arm", "deploy_arm", "arm_deployed", first, "deploy the arm from its bay"),)
+
+
 def _retraction(then: tuple[Exit, ...], options: SequenceOptions) -> Phase:
+    """Switch IC off and move away; with Astrobee's arm, every way to ``done`` stows the arm first."""
+    stowing: tuple[State, ...] = ()
+    if options.perching_arm:
+        then = tuple(replace(exit_, target="stow_arm") if exit_.target == "done" else exit_ for exit_ in then)
+        stowing = (_state("stow_arm", "stow_arm", "arm_stowed", "done", "stow the arm in its bay"),)
     return Phase(
         "retraction",
         (
@@ -105,6 +120,7 @@ def _retraction(then: tuple[Exit, ...], options: SequenceOptions) -> Phase:
                 description="switch impedance control off",
             ),
             _move("move_away", "retreat", then, "move away", options),
+            *stowing,
         ),
         "retraction",
     )
@@ -132,7 +148,8 @@ def robot_to_human_phases(options: SequenceOptions, *, fetch: bool = True, then:
             description="grasp the object",
         ),
     )
-    approach = Phase("approach", (*(fetching if fetch else ()), _to_handover(options)), "approach")
+    steps = (*(fetching if fetch else ()), _to_handover(options))
+    approach = Phase("approach", (*(_deploying(steps[0].name, options) if fetch else ()), *steps), "approach")
     transfer = Phase(
         "transfer",
         (
@@ -156,6 +173,7 @@ def human_to_robot_phases(options: SequenceOptions, *, then: tuple[Exit, ...] | 
     approach = Phase(
         "approach",
         (
+            *_deploying("open_gripper", options),
             _state(
                 "open_gripper",
                 "open_gripper",

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 from pathlib import Path
 
@@ -29,6 +29,7 @@ from fsmcore.machine.context import Episode, Target, Thresholds
 from fsmcore.machine.declaration import SequenceSpec
 from fsmcore.machine.primitives import CATALOG
 from fsmcore.machine.validation import compile_checked
+from handover_tasks.arms import AFT_TOWARDS_PERSON, ARMS, IMPEDANCE_LAWS
 from handover_tasks.behaviors import BEHAVIORS
 from handover_tasks.metrics import run_metrics
 from handover_tasks.participants import make_hand_source
@@ -60,6 +61,9 @@ class HandoverRun:
             the layout, targets and success criterion.
         catalog: where a declared ``sequence``'s primitives come from (a compiled one has its own).
         propulsion: a key of ``fsmcore.control.propulsion.PROPULSIONS``: ideal (the paper's) or astrobee.
+        arm: a name registered in ``ARMS``: the paper's fixed arm, or Astrobee's (deployed and stowed
+            by the task's sequence, which ``options`` then asks for).
+        impedance_law: a name registered in ``IMPEDANCE_LAWS``: the paper's fixed-arm law or whole-body.
     """
 
     task: str = "robot-to-human"
@@ -76,9 +80,28 @@ class HandoverRun:
     sequence: SequenceSpec | CompiledSequence | None = None
     catalog: Catalog = CATALOG
     propulsion: str = "ideal"
+    arm: str = "paper"
+    impedance_law: str = "fixed-arm"
 
     def __post_init__(self) -> None:
         self.impedance()  # refuses, before anything runs, gains the control rate cannot hold
+        ARMS.entry(self.arm)
+        IMPEDANCE_LAWS.entry(self.impedance_law)
+
+    @property
+    def perching(self) -> bool:
+        """The robot carries Astrobee's arm."""
+        return ARMS[self.arm] is not None
+
+    def robot_scene(self) -> SceneSpec:
+        """``scene`` with the chosen arm on the robot (the layout is still the task's to set)."""
+        if not self.perching:
+            return self.scene
+        return replace(self.scene, robot=replace(self.scene.robot, perching=ARMS[self.arm]))
+
+    def sequence_options(self) -> SequenceOptions:
+        """``options``, asking the task's sequence to deploy and stow Astrobee's arm when the robot has it."""
+        return replace(self.options, perching_arm=True) if self.perching else self.options
 
     def targets(self) -> Mapping[str, Target]:
         """The task's named targets, for ``move_to``."""
@@ -96,7 +119,7 @@ class HandoverRun:
         """
         if isinstance(self.sequence, CompiledSequence):
             return self.sequence
-        declaration = self.sequence if self.sequence is not None else TASKS[self.task].build(self.options)
+        declaration = self.sequence if self.sequence is not None else TASKS[self.task].build(self.sequence_options())
         return compile_checked(declaration, self.catalog, targets=self.targets().keys())
 
     def impedance(self) -> ImpedanceBehavior:
@@ -132,6 +155,9 @@ class HandoverRun:
             "release_rule": self.options.release_rule.value,
             "control_rate_hz": self.config.control_rate,
             "propulsion": self.propulsion,
+            # Named only when not the paper's, so that the paper's runs keep their summaries.
+            **({"arm": self.arm} if self.perching else {}),
+            **({"impedance": self.impedance_law} if IMPEDANCE_LAWS[self.impedance_law] is not None else {}),
         }
 
 
@@ -156,13 +182,16 @@ def run_handover(
         UnfitParticipantError: ``run.participant`` names a scripted participant that does not fit the task.
     """
     task = TASKS[run.task]
-    spec = run.scene.with_layout(task.layout(run.scene.object))
+    layout = task.layout(run.scene.object)
+    spec = run.robot_scene().with_layout(replace(layout, robot_base=AFT_TOWARDS_PERSON) if run.perching else layout)
     compiled = run.compiled
     source = hand_source or make_hand_source(run.participant_name, task=run.task)
     world = make_world(run.backend, spec)
     try:
         robot = Robot(world.robot, propulsion=PROPULSIONS[run.propulsion]())
-        episode = Episode(world, robot, run.impedance(), run.thresholds, run.targets())
+        episode = Episode(
+            world, robot, run.impedance(), run.thresholds, run.targets(), whole_body=IMPEDANCE_LAWS[run.impedance_law]
+        )
         runner = EpisodeRunner(
             world,
             compiled,
@@ -177,6 +206,9 @@ def run_handover(
         )
         result = runner.run()
         result.extra.update(source.report())
+        if run.perching:
+            angles = world.robot.arm_joint_positions().tolist()
+            result.extra["arm_at_end"] = dict(zip(("tilt", "pan"), angles, strict=True))
         return result
     finally:
         world.close()

@@ -126,12 +126,13 @@ def _actuators(root: ET.Element, model: Model) -> None:
 def _equalities(root: ET.Element, model: Model) -> None:
     equality = _sub(root, "equality")
     for joint in model.locked:
+        # A one-joint equality holds q - qpos0 at polycoef's first term: the joint's start angle.
         _sub(
             equality,
             "joint",
             name=ARM_LOCKS[joint],
             joint1=joint,
-            polycoef=(0, 0, 0, 0, 0),
+            polycoef=(model.start.get(joint, 0), 0, 0, 0, 0),
             solref=(0.004, 1.0),
             solimp=(0.99, 0.999, 0.001),
         )

@@ -307,6 +307,8 @@ class MujocoWorld(EngineWorld):
         self.model = mujoco.MjModel.from_xml_string(mjcf.scene_xml(self.neutral, self.spec.timestep))
         self.data = mujoco.MjData(self.model)
         model = self.model
+        for joint, angle in self.neutral.start.items():
+            self.data.qpos[model.jnt_qposadr[_name_id(model, mujoco.mjtObj.mjOBJ_JOINT, joint)]] = angle
         self._object_body = _name_id(model, mujoco.mjtObj.mjOBJ_BODY, names.OBJECT)
         self._object_geom = _name_id(model, mujoco.mjtObj.mjOBJ_GEOM, names.OBJECT)
         free = int(model.body_jntadr[self._object_body])

@@ -358,6 +358,8 @@ class PybulletWorld(EngineWorld):
             self.object_body = load(client, Path(folder), self.neutral.object, fixed=False)
             self.hand_body = load(client, Path(folder), self.neutral.hand, fixed=True)
         self._time = 0.0
+        for joint, angle in self.neutral.start.items():
+            pb.resetJointState(self.robot_body.id, self.robot_body.joints[joint], angle, physicsClientId=client)
         owners = {"robot": self.robot_body, "human": self.hand_body}
         self._pads = {
             (owners[grasper].id, owners[grasper].links[pad]): pad for pad, grasper in names.PAD_GRASPER.items()

@@ -5,8 +5,9 @@ command methods only choose what to do; ``tick`` runs once per control tick,
 evaluates the active controller, has the propulsion produce its wrench
 (``propulsion``: exactly, or as Astrobee's nozzles can) and applies what is
 produced (and, in whole-body impedance control, the arm torques), which then
-holds until the next tick. The arm is locked except during
-whole-body impedance control.
+holds until the next tick. The arm is locked except during whole-body impedance
+control and while its joints move to a goal (``move_arm``: position servos, as
+Astrobee's perching arm deploys and stows; ``fsmcore.control.arm``).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fsmcore.control.arm import ArmServo
 from fsmcore.control.impedance import ImpedanceController, ImpedanceGains, ImpedanceState, WholeBody
 from fsmcore.control.motion import MotionLimits, PoseTracker, Reference, StraightLine, TrackingGains
 from fsmcore.control.propulsion import IdealPropulsion, Propulsion, Thrust
@@ -83,6 +85,7 @@ class Robot:
         self.last_ee_velocity = np.zeros(3)
         """End-effector linear velocity (m/s, world) read at the last ``tick``."""
         self.last_impedance: ImpedanceState | None = None
+        self._arm: ArmServo | None = None
 
     def _base_pose_for_ee(self, ee_target: Pose) -> Pose:
         """Body pose that puts the end-effector at ``ee_target``, the arm as it is now."""
@@ -124,8 +127,11 @@ class Robot:
     ) -> None:
         """Switch to impedance control (Eq. 13) about ``setpoint`` (default: where the end-effector is).
 
-        With ``whole_body`` the arm is freed and driven too; otherwise it stays locked (Eq. 16).
+        With ``whole_body`` the arm is freed and driven too; otherwise it stays locked (Eq. 16). An arm
+        still moving (``move_arm``) stops and locks where it is.
         """
+        if self._arm is not None:
+            self._stop_arm()
         self._end_impedance()
         self._legs = []
         target = setpoint or self.plant.ee_pose()
@@ -133,6 +139,42 @@ class Robot:
             self.plant.set_arm_locked(False)
         self._impedance = ImpedanceController(gains, target, whole_body)
         self.mode = RobotMode.IMPEDANCE
+
+    def move_arm(self, goal: Vector, speed: float, bandwidth: float, now: float) -> None:
+        """Drive the arm joints to ``goal`` (rad) with position servos whose set-points travel at ``speed`` (rad/s).
+
+        Leaves impedance control first (whole-body control drives the same joints); the body keeps
+        its current mode. The arm is freed now and locked where the servos finish (``arm_moving``
+        turns False then), at a tick.
+        """
+        if self._impedance is not None:
+            self.hold()
+        plant = self.plant
+        angles = plant.arm_joint_positions()
+        inertia = np.diag(plant.mass_matrix())[6:]
+        self._arm = ArmServo(angles, np.asarray(goal, dtype=float), speed, inertia, bandwidth, now)
+        plant.set_arm_locked(False)
+
+    @property
+    def arm_moving(self) -> bool:
+        """The arm's servos are still driving it towards the last ``move_arm`` goal."""
+        return self._arm is not None
+
+    def _stop_arm(self) -> None:
+        """Switch the arm's servos off and lock the arm where it is."""
+        self.plant.apply_arm_torques(np.zeros(len(self.plant.arm_joint_positions())))
+        self.plant.set_arm_locked(True)
+        self._arm = None
+
+    def _drive_arm(self, now: float) -> None:
+        """Apply the servos' torques, or stop them and lock the arm once the joints have arrived."""
+        assert self._arm is not None
+        plant = self.plant
+        angles, rates = plant.arm_joint_positions(), plant.generalized_velocity()[6:]
+        if self._arm.arrived(now, angles, rates):
+            self._stop_arm()
+        else:
+            plant.apply_arm_torques(self._arm.torques(now, angles, rates))
 
     def impedance_off(self) -> None:
         """Leave impedance control and hold the body where it is."""
@@ -190,6 +232,8 @@ class Robot:
         self.last_thrust = thrust
         if self.last_impedance is not None and self.last_impedance.arm_torques.size:
             plant.apply_arm_torques(self.last_impedance.arm_torques)
+        if self._arm is not None:
+            self._drive_arm(now)
         self.last_wrench = np.concatenate((force, torque))
         self.last_tick = now
         self.last_ee_velocity = np.array(plant.ee_twist().linear)

@@ -6,10 +6,13 @@ model from these numbers, so no value is copied by hand between engines.
 
 Defaults follow NASA's Astrobee (github.com/nasa/astrobee, Apache-2.0): mass and
 inertia from ``astrobee/config/worlds/iss.config``, the perching arm's joint
-ranges from ``description/urdf/macro_perching_arm.urdf.xacro``. Astrobee's arm
-sits in its aft bay; here it is mounted on the face that looks at the person,
-since the paper's robot approaches the person from the front with the arm
-extended.
+ranges from ``description/urdf/macro_perching_arm.urdf.xacro``. By default the
+arm is the paper's: locked straight on the face that looks at the person, since
+the paper's robot approaches the person from the front with the arm extended.
+``FreeFlyerSpec.perching`` (``PerchingArm``, ``handover run --arm astrobee``)
+puts it where Astrobee has it instead: in the aft bay, stowed at the start,
+deployed and stowed again by its position-driven joints within their speed
+limit.
 """
 
 from __future__ import annotations
@@ -69,6 +72,57 @@ class GripperSpec:
         return 2.0 * self.friction * self.grip_force
 
 
+ASTROBEE_JOINT_SPEED = 0.12
+"""Speed limit of each of the perching arm's joints (rad/s), ``macro_perching_arm.urdf.xacro``."""
+
+
+@dataclass(frozen=True)
+class PerchingArm:
+    """Astrobee's perching arm as Astrobee carries it: aft-mounted, stowed, deployed by its servos.
+
+    The arm's links, joint ranges and gripper are ``FreeFlyerSpec``'s; this says
+    where the arm sits and how its joints move. The proximal ("tilt") joint sits
+    ``mount_standoff`` behind the aft face, ``mount_height`` below the centre line
+    (Astrobee's bay is lower, but a joint 5-10 cm below the centre of mass turns a
+    person's pull along the arm into a pitch the fixed-arm law resists, and on
+    PyBullet the grip slips before the release: ``docs/arm.md``); at
+    tilt = pan = 0 the arm points straight aft (away from the body), and at
+    ``stowed`` it is folded up along the aft face, as Astrobee's Gazebo model
+    starts it (proximal at +90 deg). The joints are position-driven: a servo
+    moves each towards its set-point, which travels at ``servo_speed`` (a share of
+    ``joint_speed``, the hardware's limit, so that the servo's lag never makes the
+    joint faster than the limit).
+
+    Attributes:
+        joint_speed: each joint's speed limit (rad/s); a runtime monitor holds every episode to it.
+        servo_speed: speed of the servos' set-points (rad/s), below ``joint_speed``.
+        servo_bandwidth: natural frequency of each joint's servo (rad/s), critically damped.
+        stowed: (tilt, pan) folded against the aft face (rad); the arm starts there.
+        deployed: (tilt, pan) pointing straight aft (rad).
+        mount_height: the proximal joint's height below the body's centre (m, body z).
+        mount_standoff: the proximal joint's distance behind the aft face (m): the folded arm and
+            its gripper clear the face.
+    """
+
+    joint_speed: float = ASTROBEE_JOINT_SPEED
+    servo_speed: float = 0.9 * ASTROBEE_JOINT_SPEED
+    servo_bandwidth: float = 8.0
+    stowed: tuple[float, float] = (1.5708, 0.0)
+    deployed: tuple[float, float] = (0.0, 0.0)
+    mount_height: float = 0.0
+    mount_standoff: float = 0.03
+
+    def __post_init__(self) -> None:
+        for name in ("joint_speed", "servo_speed", "servo_bandwidth", "mount_standoff"):
+            require_positive_finite(getattr(self, name), f"PerchingArm.{name}")
+        if not 0.0 <= self.mount_height < 0.5:
+            raise ConfigError(f"PerchingArm.mount_height must be in 0 .. 0.5 m, got {self.mount_height!r}")
+        if self.servo_speed > self.joint_speed:
+            raise ConfigError(
+                f"PerchingArm.servo_speed {self.servo_speed:g} rad/s must not exceed joint_speed {self.joint_speed:g}"
+            )
+
+
 @dataclass(frozen=True)
 class FreeFlyerSpec:
     """An Astrobee-like free flyer: a cube body, a two-joint arm and a gripper."""
@@ -93,10 +147,21 @@ class FreeFlyerSpec:
     (5e-4 kg m^2 about pan) are far too quick for whole-body control at 62.5 Hz: a lateral push
     throws the free arm against its limits."""
     gripper: GripperSpec = field(default_factory=GripperSpec)
+    perching: PerchingArm | None = None
+    """None: the paper's arm, locked straight on the front face; else Astrobee's, in the aft bay."""
 
     def __post_init__(self) -> None:
         if not (self.tilt_range[0] < 0.0 < self.tilt_range[1] and self.pan_range[0] < 0.0 < self.pan_range[1]):
             raise ConfigError("arm joint ranges must contain 0 (the extended pose)")
+        if self.perching is not None:
+            for name in ("stowed", "deployed"):
+                tilt, pan = getattr(self.perching, name)
+                low, high = self.tilt_range
+                if not (low <= tilt <= high and self.pan_range[0] <= pan <= self.pan_range[1]):
+                    raise ConfigError(
+                        f"PerchingArm.{name} {(tilt, pan)} lies outside the joint ranges "
+                        f"tilt {self.tilt_range}, pan {self.pan_range}"
+                    )
         for name in ("base_size", "base_mass", "proximal_length", "proximal_mass", "distal_length"):
             require_positive_finite(getattr(self, name), f"FreeFlyerSpec.{name}")
         for value in self.base_inertia:
@@ -110,15 +175,18 @@ class FreeFlyerSpec:
 
     @property
     def arm_mount(self) -> Vector:
-        """Proximal joint position in the body frame: the centre of the front face."""
+        """Proximal joint position in the body frame: the centre of the front face, or the aft bay's joint."""
+        if self.perching is not None:
+            return np.array([-0.5 * self.base_size - self.perching.mount_standoff, 0.0, -self.perching.mount_height])
         return np.array([0.5 * self.base_size, 0.0, 0.0])
 
     @property
     def ee_offset(self) -> Vector:
-        """End-effector (grasp centre) position in the body frame, arm extended."""
-        g = self.gripper
-        reach = self.proximal_length + self.distal_length + 2.0 * g.palm_half_size[0]
-        return np.array([0.5 * self.base_size + reach + GRASP_SITE_DEPTH, 0.0, 0.0])
+        """End-effector (grasp centre) position in the body frame, arm extended (deployed, for Astrobee's arm)."""
+        arm = self.proximal_length + self.distal_length + 2.0 * self.gripper.palm_half_size[0]
+        if self.perching is not None:
+            return np.asarray(self.arm_mount - np.array([arm + GRASP_SITE_DEPTH, 0.0, 0.0]))
+        return np.array([0.5 * self.base_size + arm + GRASP_SITE_DEPTH, 0.0, 0.0])
 
 
 GRASP_SITE_DEPTH = 0.03

@@ -27,7 +27,10 @@ microseconds (``benchmarks/monitor_cost.py``).
   person is signalled again before the gripper closes again in that transfer
   (switching IC off ends the transfer, and the retry with it);
 * ``retry_limit``: no retry counter exceeds its limit;
-* ``declared_state``: the machine is in a declared leaf or terminal.
+* ``declared_state``: the machine is in a declared leaf or terminal;
+* ``arm_limits``: Astrobee's arm (``--arm astrobee``) stays within its joints'
+  ranges and below their speed limit, whatever drives it (its servos deploying
+  and stowing, whole-body impedance control, a person's pull, user code).
 """
 
 from __future__ import annotations
@@ -254,6 +257,37 @@ class DeclaredState:
         return None
 
 
+ARM_RANGE_TOLERANCE = 0.005
+"""How far (rad) a joint may pass its range's end before ``arm_limits`` fires: the engines' joint limits and
+locks are stiff but not rigid, and Astrobee's arm stows at the end of its proximal range."""
+
+
+class ArmLimits:
+    """Astrobee's arm never leaves its joints' ranges or exceeds their speed limit (``PerchingArm``)."""
+
+    name = "arm_limits"
+    joints = ("tilt", "pan")
+
+    def check(self, episode: Episode) -> str | None:
+        """The first joint out of its range or too fast; reads the arm's angles and rates (nothing for the paper's)."""
+        robot = episode.world.spec.robot
+        perching = robot.perching
+        if perching is None:
+            return None
+        plant = episode.robot.plant
+        angles, rates = plant.arm_joint_positions(), plant.generalized_velocity()[6:]
+        ranges = (robot.tilt_range, robot.pan_range)
+        for joint, angle, rate, (low, high) in zip(self.joints, angles.tolist(), rates.tolist(), ranges, strict=True):
+            if not low - ARM_RANGE_TOLERANCE <= angle <= high + ARM_RANGE_TOLERANCE:
+                return f"arm joint {joint} at {angle:.4f} rad in {episode.state}, outside its range {low:g} .. {high:g}"
+            if abs(rate) > perching.joint_speed:
+                return (
+                    f"arm joint {joint} turning at {abs(rate):.4f} rad/s in {episode.state}, "
+                    f"above its speed limit {perching.joint_speed:g} rad/s"
+                )
+        return None
+
+
 Invariant = (
     ImpedanceAlternates
     | ImpedanceOnInTransfer
@@ -262,6 +296,7 @@ Invariant = (
     | ReleaseCondition
     | RetryLimit
     | DeclaredState
+    | ArmLimits
 )
 
 
@@ -286,4 +321,5 @@ def invariants(sequence: CompiledSequence) -> tuple[Invariant, ...]:
         RegraspOrder(),
         RetryLimit(retry_limits(sequence)),
         DeclaredState(frozenset(sequence.states)),
+        ArmLimits(),
     )

@@ -6,7 +6,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, fields
 
 from fsmcore.checks import require_positive_finite
-from fsmcore.control.impedance import ImpedanceBehavior
+from fsmcore.control.impedance import ImpedanceBehavior, WholeBody
 from fsmcore.control.robot import Robot
 from fsmcore.engine.interfaces import World
 from fsmcore.errors import ConfigError, UnknownNameError
@@ -65,8 +65,11 @@ class Episode:
         behavior: ImpedanceBehavior,
         thresholds: Thresholds,
         targets: Mapping[str, Target],
+        whole_body: WholeBody | None = None,
     ) -> None:
         self.world = world
+        self.whole_body = whole_body
+        """Whole-body impedance control frees the arm's joints, with this null-space damping; None: the arm is fixed."""
         self.robot = robot
         self.gripper = world.gripper
         self.behavior = behavior

@@ -32,6 +32,10 @@ class Event(enum.StrEnum):
     TIMEOUT = "timeout"
     MOVE = "move"
     ABORT = "abort"
+    ARM_DEPLOY = "arm_deploy"
+    """Astrobee's arm starts to unfold from its bay."""
+    ARM_STOW = "arm_stow"
+    """Astrobee's arm starts to fold back into its bay."""
 
 
 @dataclass(frozen=True)

@@ -11,10 +11,17 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from fsmcore.control.impedance import operational_inertia
+from fsmcore.engine.scene import PerchingArm
+from fsmcore.errors import ConfigError
 from fsmcore.machine.catalog import Catalog
 from fsmcore.machine.context import Episode
 from fsmcore.machine.events import Event
+
+ARM_AT_GOAL = 0.01
+"""The arm counts as deployed or stowed within this angle (rad) of each joint's goal."""
 
 CATALOG = Catalog()
 """The framework's built-in primitives."""
@@ -58,9 +65,60 @@ def hold(episode: Episode) -> None:
 @CATALOG.action(switches_ic=True)
 def impedance_on(episode: Episode) -> None:
     """Switch impedance control on about the current end-effector pose, with the run's behavior."""
-    gains = episode.behavior.gains(operational_inertia(episode.robot.plant))
-    episode.robot.impedance_on(gains)
+    whole_body = episode.whole_body
+    gains = episode.behavior.gains(operational_inertia(episode.robot.plant, whole_body=whole_body is not None))
+    episode.robot.impedance_on(gains, whole_body=whole_body)
     episode.emit(Event.IC_ON, episode.behavior.name)
+
+
+def perching_arm(episode: Episode) -> PerchingArm:
+    """The scene's perching arm.
+
+    Raises:
+        ConfigError: the scene has the paper's fixed arm, which does not deploy or stow.
+    """
+    perching = episode.world.spec.robot.perching
+    if perching is None:
+        raise ConfigError(
+            "deploy_arm, stow_arm and their guards need Astrobee's arm in the scene (handover run --arm astrobee); "
+            "the paper's arm is fixed"
+        )
+    return perching
+
+
+def _move_arm(episode: Episode, goal: tuple[float, float], event: Event) -> None:
+    perching = perching_arm(episode)
+    episode.robot.move_arm(np.array(goal), perching.servo_speed, perching.servo_bandwidth, episode.now)
+    episode.emit(event)
+
+
+def _arm_at(episode: Episode, goal: tuple[float, float]) -> bool:
+    robot = episode.robot
+    return not robot.arm_moving and bool(np.all(np.abs(robot.plant.arm_joint_positions() - goal) <= ARM_AT_GOAL))
+
+
+@CATALOG.action(moves_robot=True)
+def deploy_arm(episode: Episode) -> None:
+    """Unfold Astrobee's arm from its bay, its joints within their speed limit."""
+    _move_arm(episode, perching_arm(episode).deployed, Event.ARM_DEPLOY)
+
+
+@CATALOG.action(moves_robot=True)
+def stow_arm(episode: Episode) -> None:
+    """Fold Astrobee's arm back into its bay, its joints within their speed limit."""
+    _move_arm(episode, perching_arm(episode).stowed, Event.ARM_STOW)
+
+
+@CATALOG.guard()
+def arm_deployed(episode: Episode) -> bool:
+    """Astrobee's arm has unfolded and its joints are locked."""
+    return _arm_at(episode, perching_arm(episode).deployed)
+
+
+@CATALOG.guard()
+def arm_stowed(episode: Episode) -> bool:
+    """Astrobee's arm is folded in its bay and its joints are locked."""
+    return _arm_at(episode, perching_arm(episode).stowed)
 
 
 @CATALOG.action(switches_ic=False)

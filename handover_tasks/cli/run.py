@@ -21,6 +21,7 @@ from fsmcore.episode.runner import EpisodeResult
 from fsmcore.episode.trace import Trace
 from fsmcore.machine.context import Thresholds
 from fsmcore.machine.diagrams import GraphvizNotInstalledError, LiveDiagram
+from handover_tasks.arms import ARMS, IMPEDANCE_LAWS
 from handover_tasks.behaviors import BEHAVIORS
 from handover_tasks.cli import foxglove_options, viewing
 from handover_tasks.cli.common import (
@@ -98,6 +99,10 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     parser.add_argument(
         "--propulsion", default="ideal", help="ideal (default: the paper's, unlimited) or astrobee (its nozzles)"
     )
+    parser.add_argument("--arm", default=HandoverRun.arm, help=listed(ARMS, HandoverRun.arm) + " (docs/arm.md)")
+    parser.add_argument(
+        "--impedance", default=HandoverRun.impedance_law, help=listed(IMPEDANCE_LAWS, HandoverRun.impedance_law)
+    )
     viewing.add_arguments(parser)
     foxglove_options.add_arguments(parser)
     parser.add_argument("--quiet", action="store_true", help="print only the outcome line")
@@ -143,6 +148,8 @@ def run_choices(arguments: argparse.Namespace) -> HandoverRun:
         damping_ratio=arguments.damping_ratio or settings.damping_ratio,
         sequence=loaded.compiled if loaded else None,
         propulsion=require_one_of("propulsion", arguments.propulsion, PROPULSIONS),
+        arm=require_one_of("arm", arguments.arm, ARMS),
+        impedance_law=require_one_of("impedance law", arguments.impedance, IMPEDANCE_LAWS),
     )
 
 
