@@ -98,7 +98,15 @@ HEADER = (
 )
 
 
+PERCHING_HEADER = (
+    "# {task} with Astrobee's arm: the shipped sequence, exported by 'handover export --task {task} --arm astrobee'.\n"
+    "# It deploys and stows the arm: run it with 'handover run --arm astrobee --sequence FILE' (docs/arm.md).\n"
+)
+
+
 def export(task: str, options: SequenceOptions | None = None) -> str:
     """The shipped sequence of ``task`` in the file format, with the task named so that it runs as it is."""
-    sequence = TASKS[task].build(options or SequenceOptions())
-    return dumps(SequenceDocument(sequence), HEADER.format(task=task), RunSettingsKeys(RunSettings(task=task)))
+    chosen = options or SequenceOptions()
+    sequence = TASKS[task].build(chosen)
+    header = (PERCHING_HEADER if chosen.perching_arm else HEADER).format(task=task)
+    return dumps(SequenceDocument(sequence), header, RunSettingsKeys(RunSettings(task=task)))

@@ -3,8 +3,9 @@
 Mermaid and DOT are text and need nothing else; SVG and PNG need Graphviz's
 ``dot`` program. ``--active STATE`` highlights one state, as a snapshot of a
 running episode would. ``handover diagram --all DIR`` writes every shipped
-task in Mermaid and DOT; the project's ``diagrams/`` folder is made this way,
-and a test fails when it is stale.
+task in Mermaid and DOT, and each again with Astrobee's arm (``TASK-astrobee-arm``,
+``--arm astrobee``); the project's ``diagrams/`` folder is made this way, and a
+test fails when it is stale.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from pathlib import Path
 from fsmcore.checks import require_one_of
 from fsmcore.machine.compiler import CompiledSequence
 from fsmcore.machine.diagrams import TEXT_FORMATS, DiagramFormat, render
+from handover_tasks.arms import ARMS
 from handover_tasks.cli.common import InputError, deliver, report_written, task_or_all, write_files
 from handover_tasks.sequence_files import load
 from handover_tasks.sequences import SequenceOptions
@@ -33,27 +35,43 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     )
     parser.add_argument("--active", metavar="STATE", help="highlight this state (a full path, e.g. transfer.signal)")
     parser.add_argument("--out", type=Path, help="write to this file instead of standard output")
+    add_arm_argument(parser)
     parser.set_defaults(handler=handle)
 
 
-def task_sequence(task: str) -> CompiledSequence:
-    """A shipped task's sequence with its default options."""
-    return CompiledSequence(TASKS[task].build(SequenceOptions()))
+def add_arm_argument(parser: argparse.ArgumentParser) -> None:
+    """``--arm``: the shipped sequence for the paper's arm (default) or for Astrobee's, which deploys and stows."""
+    parser.add_argument("--arm", default="paper", help="paper (default) or astrobee: the sequence for that arm")
+
+
+def arm_options(arguments: argparse.Namespace) -> SequenceOptions:
+    """The sequence options of ``--arm``.
+
+    Raises:
+        UnknownNameError: for an arm that is not registered.
+    """
+    return SequenceOptions(perching_arm=ARMS[require_one_of("arm", arguments.arm, ARMS)] is not None)
+
+
+def task_sequence(task: str, options: SequenceOptions | None = None) -> CompiledSequence:
+    """A shipped task's sequence with ``options`` (default: the default options)."""
+    return CompiledSequence(TASKS[task].build(options or SequenceOptions()))
 
 
 def write_all(folder: Path) -> list[Path]:
-    """Write ``TASK.mmd`` and ``TASK.dot`` for every shipped task; return the paths."""
+    """Write ``TASK.mmd`` and ``TASK.dot`` for every shipped task, then with Astrobee's arm; return the paths."""
     files: list[tuple[str, bytes]] = []
     for task in TASKS:
-        sequence = task_sequence(task)
-        files.extend((f"{task}{form.suffix}", render(sequence, form)) for form in TEXT_FORMATS)
+        for suffix, options in (("", SequenceOptions()), ("-astrobee-arm", SequenceOptions(perching_arm=True))):
+            sequence = task_sequence(task, options)
+            files.extend((f"{task}{suffix}{form.suffix}", render(sequence, form)) for form in TEXT_FORMATS)
     return write_files(folder, files)
 
 
 def _sequence(arguments: argparse.Namespace) -> CompiledSequence:
     if arguments.sequence is not None:
         return load(arguments.sequence, need_task=False).compiled
-    return task_sequence(require_one_of("task", arguments.task, TASKS))
+    return task_sequence(require_one_of("task", arguments.task, TASKS), arm_options(arguments))
 
 
 def handle(arguments: argparse.Namespace) -> int:

@@ -1,7 +1,8 @@
 """``handover export``: a shipped task's sequence as a sequence file, to read, copy and change.
 
-``handover export --all DIR`` writes every shipped task; the project's
-``sequences/`` folder is made this way, and a test fails when it is stale.
+``handover export --all DIR`` writes every shipped task, and each again with
+Astrobee's arm (``TASK-astrobee-arm.yaml``, what ``--arm astrobee`` runs); the
+project's ``sequences/`` folder is made this way, and a test fails when it is stale.
 """
 
 from __future__ import annotations
@@ -11,7 +12,9 @@ from pathlib import Path
 
 from fsmcore.checks import require_one_of
 from handover_tasks.cli.common import deliver, report_written, task_or_all, write_files
+from handover_tasks.cli.diagram import add_arm_argument, arm_options
 from handover_tasks.sequence_files import export
+from handover_tasks.sequences import SequenceOptions
 from handover_tasks.tasks import TASKS
 
 
@@ -22,16 +25,26 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     )
     task_or_all(parser, "write every shipped task into DIR as TASK.yaml")
     parser.add_argument("--out", type=Path, help="write to this file instead of standard output")
+    add_arm_argument(parser)
     parser.set_defaults(handler=handle)
 
 
 def write_all(folder: Path) -> list[Path]:
-    """Write ``TASK.yaml`` for every shipped task; return the paths."""
-    return write_files(folder, ((f"{task}.yaml", export(task).encode("utf-8")) for task in TASKS))
+    """Write ``TASK.yaml`` and ``TASK-astrobee-arm.yaml`` for every shipped task; return the paths."""
+    perching = SequenceOptions(perching_arm=True)
+    return write_files(
+        folder,
+        (
+            (f"{task}{suffix}.yaml", export(task, options).encode("utf-8"))
+            for task in TASKS
+            for suffix, options in (("", SequenceOptions()), ("-astrobee-arm", perching))
+        ),
+    )
 
 
 def handle(arguments: argparse.Namespace) -> int:
     """Print or write the sequence file(s)."""
     if arguments.all is not None:
         return report_written(write_all(arguments.all))
-    return deliver(export(require_one_of("task", arguments.task, TASKS)).encode("utf-8"), arguments.out)
+    task = require_one_of("task", arguments.task, TASKS)
+    return deliver(export(task, arm_options(arguments)).encode("utf-8"), arguments.out)
