@@ -55,7 +55,9 @@ class ArmServo:
     def setpoint(self, now: float) -> Vector:
         """Each joint's set-point at ``now``: on its way from start to goal at ``speed``, then at the goal."""
         travel = self.speed * max(now - self.started, 0.0)
-        return np.asarray(self.start + np.clip(self.goal - self.start, -travel, travel))
+        remaining = self.goal - self.start
+        # Exactly the goal once reached: start + (goal - start) need not round to it.
+        return np.where(np.abs(remaining) <= travel, self.goal, self.start + np.sign(remaining) * travel)
 
     def torques(self, now: float, angles: Vector, rates: Vector) -> Vector:
         """The servos' torques (N m) on joints at ``angles`` (rad) turning at ``rates`` (rad/s)."""

@@ -1,0 +1,90 @@
+"""Astrobee's perching arm (``--arm astrobee``) on every registered engine.
+
+Each shipped task runs with the arm: it deploys in the approach, stows in the
+retraction, and the handover still succeeds by the task's own criterion, read
+from the physics. The ``arm_limits`` monitor watches every episode; a scripted
+primitive that drives the arm faster than its limit is aborted by it, and the
+same primitive within the limit is not. Whole-body impedance control (``--impedance whole-body``) runs a
+handover with the arm's joints in the loop.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fsmcore.engine.scene import PerchingArm
+from fsmcore.episode.runner import EpisodeResult, Outcome
+from fsmcore.machine.catalog import Catalog
+from fsmcore.machine.context import Episode
+from fsmcore.machine.declaration import Exit, Phase, SequenceSpec, State, Timeout, call
+from fsmcore.machine.events import Event
+from fsmcore.machine.primitives import CATALOG
+from handover_tasks.session import HandoverRun, run_handover
+from handover_tasks.tasks import TASKS
+from tests.engines import BACKENDS
+
+ARM = PerchingArm()
+
+
+def _arm_run(task: str, backend: str, impedance_law: str = "fixed-arm") -> EpisodeResult:
+    return run_handover(HandoverRun(task=task, backend=backend, arm="astrobee", impedance_law=impedance_law))
+
+
+def _assert_stowed_after_deploying(result: EpisodeResult) -> None:
+    deployed, stowed = result.trace.first(Event.ARM_DEPLOY), result.trace.first(Event.ARM_STOW)
+    assert deployed is not None, result.trace.event_names()
+    assert stowed is not None, result.trace.event_names()
+    assert deployed.t < stowed.t
+    at_end = result.extra["arm_at_end"]
+    assert isinstance(at_end, dict)
+    assert np.allclose([at_end["tilt"], at_end["pan"]], ARM.stowed, atol=0.01), at_end
+    assert result.trace.timeline[-1].path == "done"
+    assert result.trace.timeline[-2].state == "stow_arm"
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("task", list(TASKS))
+def test_each_task_succeeds_with_astrobees_arm_and_ends_stowed(task: str, backend: str) -> None:
+    result = _arm_run(task, backend)
+    assert result.outcome is Outcome.SUCCESS, result.reason
+    _assert_stowed_after_deploying(result)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_whole_body_handover_with_astrobees_arm_succeeds(backend: str) -> None:
+    result = _arm_run("human-to-robot", backend, "whole-body")
+    assert result.outcome is Outcome.SUCCESS, result.reason
+    _assert_stowed_after_deploying(result)
+
+
+def _scripted(goal: tuple[float, float], speed: float) -> tuple[SequenceSpec, Catalog]:
+    """A sequence whose one state drives the arm to ``goal`` at ``speed`` (rad/s): no shipped primitive does."""
+    catalog = CATALOG.copy()
+
+    @catalog.action(moves_robot=True)
+    def fling_arm(episode: Episode) -> None:
+        """Drive the arm with its servos' set-points at a scripted speed."""
+        episode.robot.move_arm(np.array(goal), speed, ARM.servo_bandwidth, episode.now)
+
+    exits = (Exit(call("elapsed", seconds=12.0), "done"),)
+    state = State("fling", (call("fling_arm"),), exits, Timeout(20.0, "aborted"))
+    return SequenceSpec("fling", (Phase("approach", (state,)),)), catalog
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize(
+    ("goal", "speed", "violation"),
+    [((0.0, 0.0), 0.5, "above its speed limit"), ((1.5708, 1.0), 0.1, None)],
+)
+def test_arm_limits_monitor(backend: str, goal: tuple[float, float], speed: float, violation: str | None) -> None:
+    sequence, catalog = _scripted(goal, speed)
+    run = HandoverRun(task="robot-to-human", backend=backend, arm="astrobee", sequence=sequence, catalog=catalog)
+    result = run_handover(run)
+    if violation is None:  # the same primitive within the limits: the monitor stays quiet
+        assert "arm_limits" not in result.reason, result.reason
+        assert result.trace.first(Event.ABORT) is None
+    else:
+        assert result.outcome is Outcome.ABORTED
+        assert result.reason.startswith("arm_limits: arm joint tilt"), result.reason
+        assert violation in result.reason
