@@ -186,6 +186,7 @@ def test_every_runner_gets_fresh_invariants() -> None:
         "regrasp_order",
         "retry_limit",
         "declared_state",
+        "arm_limits",
     }
     assert all(a is not b for a, b in zip(first, second, strict=True))
 
