@@ -20,9 +20,11 @@ from fsmcore.machine.context import Episode
 from fsmcore.machine.declaration import Exit, Phase, SequenceSpec, State, Timeout, call
 from fsmcore.machine.events import Event
 from fsmcore.machine.primitives import CATALOG
+from handover_tasks.cli import main
 from handover_tasks.session import HandoverRun, run_handover
 from handover_tasks.tasks import TASKS
 from tests.engines import BACKENDS
+from tests.handover_tasks.cli_helpers import bad_input_error
 
 ARM = PerchingArm()
 
@@ -88,3 +90,26 @@ def test_arm_limits_monitor(backend: str, goal: tuple[float, float], speed: floa
         assert result.outcome is Outcome.ABORTED
         assert result.reason.startswith("arm_limits: arm joint tilt"), result.reason
         assert violation in result.reason
+
+
+@pytest.mark.parametrize(
+    "arguments",
+    [
+        ["run", "--arm", "gantry"],
+        ["run", "--impedance", "floppy"],
+        ["diagram", "--task", "robot-to-human", "--arm", "gantry"],
+        ["export", "--task", "robot-to-human", "--arm", "gantry"],
+    ],
+)
+def test_an_unknown_arm_or_law_is_one_line_and_exit_2(arguments: list[str], capsys: pytest.CaptureFixture[str]) -> None:
+    error = bad_input_error(arguments, capsys)
+    assert ("paper" in error and "astrobee" in error) or ("fixed-arm" in error and "whole-body" in error), error
+
+
+def test_the_diagram_and_file_with_astrobees_arm_deploy_and_stow(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["diagram", "--task", "collaborative", "--arm", "astrobee"]) == 0
+    diagram = capsys.readouterr().out
+    assert diagram.count("deploy_arm") >= 1
+    assert diagram.count("stow_arm") >= 2  # each retraction that can end the episode stows
+    assert main(["export", "--task", "human-to-robot"]) == 0
+    assert "deploy_arm" not in capsys.readouterr().out  # the paper's arm: unchanged
