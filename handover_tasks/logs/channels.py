@@ -173,12 +173,13 @@ class Channels:
         skin = Color(r=0.95, g=0.75 - 0.3 * closure, b=0.6 - 0.3 * closure, a=1.0)
         palm = [2 * half for half in gripper.palm_half_size]
         finger = (gripper.finger_length, gripper.finger_thickness, gripper.finger_height)
+        face = -1.0 if robot.perching is not None else 1.0  # the flashlight is on the face the arm works from
         entities = {
             "robot": (
                 [_box((robot.base_size,) * 3, grey)],
                 [
                     CylinderPrimitive(
-                        pose=_at((robot.base_size / 2 + 0.005, 0.0, 0.06), _FACING_X),
+                        pose=_at((face * (robot.base_size / 2 + 0.005), 0.0, 0.06), _FACING_X),
                         size=_vector((0.03, 0.03, 0.01)),
                         color=light,
                     )
