@@ -14,9 +14,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from backends.model import PAD_GRASPER
+from backends.model import pad_graspers
 from fsmcore.engine.interfaces import Holder, LatchChange, LatchEvent
-from fsmcore.engine.scene import SceneSpec
+from fsmcore.engine.scene import SceneSpec, partner_name
 
 
 @dataclass
@@ -72,6 +72,13 @@ GRASPERS = ("robot", "human")
 """The two graspers: the robot's gripper and the person's hand."""
 
 
+def _named(grasper: str, detail: str) -> str:
+    """A grip change's detail; a partner robot's names the partner, as its event's grasper is ``Holder.ROBOT``."""
+    if grasper in GRASPERS:
+        return detail
+    return f"{grasper}: {detail}" if detail else grasper
+
+
 class Grasps:
     """Both graspers' latches and what the contacts say, kept by a world between steps.
 
@@ -81,22 +88,30 @@ class Grasps:
     """
 
     def __init__(self, capacities: dict[str, float], pads: dict[str, str]) -> None:
-        """Latches with each grasper's friction capacity; ``pads`` maps each pad's name to its grasper."""
-        self.latches = {grasper: GraspLatch(capacities[grasper]) for grasper in GRASPERS}
-        self._pads_of = {grasper: tuple(pad for pad, owner in pads.items() if owner == grasper) for grasper in GRASPERS}
-        self.loads = dict.fromkeys(GRASPERS, 0.0)
-        self._holds = dict.fromkeys(GRASPERS, False)
+        """Latches with each grasper's friction capacity, in order; ``pads`` maps each pad's name to its grasper.
+
+        The capacities name ``GRASPERS`` first, then any partner robots.
+        """
+        self.latches = {grasper: GraspLatch(capacity) for grasper, capacity in capacities.items()}
+        self._pads_of = {
+            grasper: tuple(pad for pad, owner in pads.items() if owner == grasper) for grasper in self.latches
+        }
+        self.loads = dict.fromkeys(self.latches, 0.0)
+        self._holds = dict.fromkeys(self.latches, False)
         self._holder = Holder.NONE
 
     @classmethod
     def of_scene(cls, spec: SceneSpec) -> Grasps:
         """The grasps of the model built from ``spec``: its pads, each grasper's friction capacity."""
-        return cls({"robot": spec.robot.gripper.grasp_capacity, "human": spec.hand.grasp_capacity}, PAD_GRASPER)
+        robot = spec.robot.gripper.grasp_capacity
+        partners = {partner_name(index): robot for index in range(len(spec.layout.partners))}
+        return cls({"robot": robot, "human": spec.hand.grasp_capacity, **partners}, pad_graspers(spec))
 
     def touching(self, pads: frozenset[str]) -> None:
         """Record the pads in contact with the object now."""
-        self._holds = {grasper: all(pad in pads for pad in self._pads_of[grasper]) for grasper in GRASPERS}
-        robot, human = self._holds["robot"], self._holds["human"]
+        self._holds = {grasper: all(pad in pads for pad in owned) for grasper, owned in self._pads_of.items()}
+        robot = any(holds for grasper, holds in self._holds.items() if grasper != "human")
+        human = self._holds["human"]
         if robot and human:
             self._holder = Holder.BOTH
         elif robot:
@@ -109,8 +124,12 @@ class Grasps:
         return self._holds[grasper]
 
     def holder(self) -> Holder:
-        """Who holds the object, from the contacts alone."""
+        """Who holds the object, from the contacts alone (any robot's gripper counts as ``Holder.ROBOT``)."""
         return self._holder
+
+    def holding(self) -> frozenset[str]:
+        """The graspers that hold the object, from the contacts alone."""
+        return frozenset(grasper for grasper, holds in self._holds.items() if holds)
 
     def update(self, squeezing: dict[str, bool], t: float) -> tuple[list[str], list[str], list[LatchEvent]]:
         """Run each latch on the latest contacts and loads, at simulated time ``t``.
@@ -125,7 +144,8 @@ class Grasps:
         for grasper, latch in self.latches.items():
             was_engaged = latch.engaged
             changes = latch.update(self.holds(grasper), squeezing[grasper], self.loads[grasper])
-            events.extend(LatchEvent(t, change, Holder(grasper), detail) for change, detail in changes)
+            who = Holder.HUMAN if grasper == "human" else Holder.ROBOT
+            events.extend(LatchEvent(t, change, who, _named(grasper, detail)) for change, detail in changes)
             if latch.engaged and not was_engaged:
                 engage.append(grasper)
             elif was_engaged and not latch.engaged:

@@ -17,11 +17,11 @@ from __future__ import annotations
 
 import enum
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from fsmcore.engine.scene import GRASP_SITE_DEPTH, SceneSpec
+from fsmcore.engine.scene import GRASP_SITE_DEPTH, SceneSpec, partner_name
 from fsmcore.geometry import IDENTITY_QUAT, Pose, Vector, quat_conj, quat_mul
 
 ROBOT = "robot"
@@ -163,8 +163,11 @@ class Model:
         servos: the hand's arm and pads.
         fingers: the gripper's fingers.
         locked: arm joints held at 0 (the paper's fixed arm).
-        grasp_links: the link that holds the object for the robot and for the person.
+        grasp_links: the link that holds the object for the robot and for the person (and each partner).
         range_reach: the palm range sensor detects what is closer than this (m).
+        partners: further free flyers (``Layout.partners``), each the robot's tree with every name
+            prefixed by ``prefix(partner_name(i))``; their fingers are in ``fingers``, their arm joints in
+            ``locked`` and their grippers in ``grasp_links`` under the partner's name.
     """
 
     robot: Link
@@ -175,10 +178,12 @@ class Model:
     locked: tuple[str, ...]
     grasp_links: dict[str, str] = field(default_factory=dict)
     range_reach: float = 0.0
+    partners: tuple[Link, ...] = ()
 
     def links(self) -> list[Link]:
         """Every link of the scene."""
-        return [*self.robot.walk(), *self.object.walk(), *self.hand.walk()]
+        partners = [link for partner in self.partners for link in partner.walk()]
+        return [*self.robot.walk(), *self.object.walk(), *self.hand.walk(), *partners]
 
     def link(self, name: str) -> Link:
         """The link called ``name``."""
@@ -382,7 +387,34 @@ def _hand(spec: SceneSpec) -> Link:
 
 
 PAD_GRASPER = {**dict.fromkeys(FINGERS, "robot"), **dict.fromkeys(HAND_PADS, "human")}
-"""Which grasper each pad belongs to."""
+"""Which grasper each pad belongs to (in a scene without partners)."""
+
+
+def prefix(robot: str) -> str:
+    """What every name of robot ``robot``'s tree starts with: nothing for the first robot, ``NAME_`` for a partner."""
+    return "" if robot == "robot" else f"{robot}_"
+
+
+def _prefixed(link: Link, start: str) -> Link:
+    """``link``'s tree with every link, joint, shape and site name prefixed by ``start``."""
+    joint = link.joint and replace(link.joint, name=start + link.joint.name)
+    return replace(
+        link,
+        name=start + link.name,
+        joint=joint,
+        shapes=tuple(replace(shape, name=start + shape.name) for shape in link.shapes),
+        sites=tuple(replace(site, name=start + site.name) for site in link.sites),
+        children=tuple(_prefixed(child, start) for child in link.children),
+    )
+
+
+def pad_graspers(spec: SceneSpec) -> dict[str, str]:
+    """Which grasper each pad of ``spec``'s model belongs to: ``PAD_GRASPER`` and each partner's fingers."""
+    pads = dict(PAD_GRASPER)
+    for index in range(len(spec.layout.partners)):
+        name = partner_name(index)
+        pads.update(dict.fromkeys((prefix(name) + finger for finger in FINGERS), name))
+    return pads
 
 
 def hand_joint_targets(pose: Pose, rest: Pose) -> list[float]:
@@ -418,9 +450,17 @@ def build_model(spec: SceneSpec) -> Model:
         *(Servo(name, hand.rotation_gain, hand.rotation_damping, hand.max_torque) for name in HAND_HINGES),
         *(Servo(name, hand.pad_gain, pad_kv, hand.grip_force) for name in HAND_PADS),
     )
+    robots = ["robot", *(partner_name(index) for index in range(len(spec.layout.partners)))]
     fingers = tuple(
-        FingerDrive(name, grip.servo_gain, finger_kv, grip.grip_force, grip.finger_speed, grip.finger_travel)
+        FingerDrive(
+            prefix(robot) + name, grip.servo_gain, finger_kv, grip.grip_force, grip.finger_speed, grip.finger_travel
+        )
+        for robot in robots
         for name in FINGERS
+    )
+    partners = tuple(
+        _prefixed(replace(_robot(spec), pose=pose), prefix(partner_name(index)))
+        for index, pose in enumerate(spec.layout.partners)
     )
     return Model(
         robot=_robot(spec),
@@ -428,7 +468,12 @@ def build_model(spec: SceneSpec) -> Model:
         hand=_hand(spec),
         servos=servos,
         fingers=fingers,
-        locked=ARM_JOINTS,
-        grasp_links={"robot": GRIPPER, "human": HAND_PALM},
+        locked=tuple(prefix(robot) + joint for robot in robots for joint in ARM_JOINTS),
+        grasp_links={
+            "robot": GRIPPER,
+            "human": HAND_PALM,
+            **{robot: prefix(robot) + GRIPPER for robot in robots[1:]},
+        },
         range_reach=grip.finger_length + _PAD_CLEARANCE,
+        partners=partners,
     )

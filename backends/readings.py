@@ -33,3 +33,23 @@ class Readings(dict[str, object]):
             return value
 
         return self.get_or(key, frozen)
+
+    def scoped(self, prefix: str) -> ReadingScope:
+        """The readings of one robot of several: the same store, each key prefixed (nothing for the first robot)."""
+        return ReadingScope(self, prefix)
+
+
+class ReadingScope:
+    """A robot's view of a world's ``Readings``: its keys prefixed, so that two robots never share a reading."""
+
+    def __init__(self, readings: Readings, prefix: str) -> None:
+        self._readings = readings
+        self._prefix = prefix
+
+    def get_or(self, key: str, compute: Callable[[], _T]) -> _T:
+        """``Readings.get_or`` under this robot's prefix."""
+        return self._readings.get_or(self._prefix + key, compute)
+
+    def array(self, key: str, compute: Callable[[], Vector]) -> Vector:
+        """``Readings.array`` under this robot's prefix."""
+        return self._readings.array(self._prefix + key, compute)

@@ -40,7 +40,7 @@ from backends.hand import ServoHand
 from backends.model import build_model, pad_opening_on_object
 from backends.palm import PalmSensor
 from backends.readings import Readings
-from fsmcore.engine.interfaces import HandCommand, Holder, LatchEvent, World
+from fsmcore.engine.interfaces import FreeFlyer, HandCommand, Holder, LatchEvent, World
 from fsmcore.engine.scene import SceneSpec
 from fsmcore.geometry import Vector
 
@@ -100,9 +100,9 @@ class EngineWorld(World):
         self._check_stability()
 
     def _update_grasps(self) -> None:
-        engage, release, self._latch_events = self._grasps.update(
-            {"robot": self.gripper.commanded_closed(), "human": self.hand.commanded_closure() > 0.0}, self.time
-        )
+        squeezing = {"robot": self.gripper.commanded_closed(), "human": self.hand.commanded_closure() > 0.0}
+        squeezing.update({partner.name: partner.gripper.commanded_closed() for partner in self.partners})
+        engage, release, self._latch_events = self._grasps.update(squeezing, self.time)
         for grasper in release:
             self._disengage(grasper)
         for grasper in engage:
@@ -130,6 +130,10 @@ class EngineWorld(World):
         return self._grasps.holder()
 
     @override
+    def holding(self) -> frozenset[str]:
+        return self._grasps.holding()
+
+    @override
     def latch_events(self) -> tuple[LatchEvent, ...]:
         return tuple(self._latch_events)
 
@@ -137,15 +141,18 @@ class EngineWorld(World):
     def instability(self) -> str | None:
         return self._unstable
 
-    def object_in_palm(self) -> bool:
-        """The palm's sensor sees the object (``backends.palm``): every engine's ``Gripper.object_detected``."""
-        return self.palm.sees(self.robot.ee_pose(), self.object_pose())
+    def object_in_palm(self, robot: FreeFlyer | None = None) -> bool:
+        """The palm's sensor of ``robot`` (default the first) sees the object (``backends.palm``).
+
+        Every engine's ``Gripper.object_detected``.
+        """
+        return self.palm.sees((robot or self.robot).ee_pose(), self.object_pose())
 
     # The hooks, in the order a world calls them.
 
     @abstractmethod
     def _build(self) -> None:
-        """Make the engine's scene from ``self.neutral`` and set ``robot``, ``gripper`` and ``hand``.
+        """Make the engine's scene from ``self.neutral`` and set ``robot``, ``gripper``, ``hand`` and ``partners``.
 
         Runs once, first in the constructor (``spec``, ``neutral`` and ``readings`` are set); it owns
         the engine's state.
@@ -176,7 +183,7 @@ class EngineWorld(World):
 
     @abstractmethod
     def _engage(self, grasper: str) -> None:
-        """Fix the object to ``grasper`` (``"robot"`` or ``"human"``) where it is now.
+        """Fix the object to ``grasper`` (``"robot"``, ``"human"`` or a partner's name) where it is now.
 
         Runs at the start of a step, when the grasper's latch engages, after any ``_disengage``. May
         create or switch on the engine's grasp constraint.

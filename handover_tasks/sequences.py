@@ -117,8 +117,16 @@ def _to_handover(options: SequenceOptions) -> State:
     )
 
 
-def robot_to_human_phases(options: SequenceOptions, *, fetch: bool = True, then: str = "done") -> tuple[Phase, ...]:
-    """The robot gives: approach (fetch the object unless already holding it), transfer, retraction."""
+def robot_to_human_phases(
+    options: SequenceOptions, *, fetch: bool = True, then: str = "done", to_robot: bool = False
+) -> tuple[Phase, ...]:
+    """The robot gives: approach (fetch the object unless already holding it), transfer, retraction.
+
+    ``to_robot``: the receiver is another robot, whose grasp confirmation (``peer_grasp_confirmed``)
+    also releases the object: a robot retracting under motion control pulls no faster than a
+    rigid giver lets it.
+    """
+    handed = (Exit(call("peer_grasp_confirmed"), "release"),) if to_robot else ()
     fetching = (
         _state("open_gripper", "open_gripper", "gripper_open", "move_to_object", "open the gripper"),
         _move("move_to_object", "object", (Exit(call("arrived"), "grasp_object"),), "move to the object", options),
@@ -140,9 +148,10 @@ def robot_to_human_phases(options: SequenceOptions, *, fetch: bool = True, then:
             State(
                 "wait_for_receiver",
                 (),
-                (Exit(call(options.release_rule.guard), "release"),),
+                (Exit(call(options.release_rule.guard), "release"), *handed),
                 Timeout(options.wait_timeout, "retraction"),
-                f"wait for the receiver: {options.release_rule.summary}",
+                f"wait for the receiver: {options.release_rule.summary}"
+                + (", or its grasp confirmed" if to_robot else ""),
             ),
             _state("release", "release", "gripper_open", "retraction", "open the gripper (release)"),
         ),
@@ -151,8 +160,17 @@ def robot_to_human_phases(options: SequenceOptions, *, fetch: bool = True, then:
     return approach, transfer, _retraction((Exit(call("arrived"), then),), options)
 
 
-def human_to_robot_phases(options: SequenceOptions, *, then: tuple[Exit, ...] | None = None) -> tuple[Phase, ...]:
-    """The robot receives: approach with the gripper open, transfer with grasp check and retry, retraction."""
+def human_to_robot_phases(
+    options: SequenceOptions, *, then: tuple[Exit, ...] | None = None, from_robot: bool = False
+) -> tuple[Phase, ...]:
+    """The robot receives: approach with the gripper open, transfer with grasp check and retry, retraction.
+
+    ``from_robot``: the giver is another robot, whose signal (``peer_signalled``) says the object is
+    offered; the receiver waits for it after signalling its own readiness.
+    """
+    waiting = (
+        _state("wait_for_giver", None, "peer_signalled", "wait_for_object", "wait for the giving robot's signal"),
+    )
     approach = Phase(
         "approach",
         (
@@ -170,7 +188,8 @@ def human_to_robot_phases(options: SequenceOptions, *, then: tuple[Exit, ...] | 
     transfer = Phase(
         "transfer",
         (
-            *_activate_and_signal("wait_for_object"),
+            *_activate_and_signal("wait_for_giver" if from_robot else "wait_for_object"),
+            *(waiting if from_robot else ()),
             State(
                 "wait_for_object",
                 (),
@@ -234,4 +253,26 @@ def collaborative(options: SequenceOptions | None = None) -> SequenceSpec:
             Phase("give", robot_to_human_phases(chosen, fetch=False), "robot-to-human"),
         ),
         description="the person hands the object to the robot, and the robot hands it back",
+    )
+
+
+def robot_to_robot(options: SequenceOptions | None = None) -> SequenceSpec:
+    """Robot-to-robot handover, the giving robot's machine: fetch the object, offer it, release on the pull.
+
+    The receiving robot's pull as it retracts with the object is what the giver's release rule
+    senses, as a person's pull in robot-to-human.
+    """
+    return SequenceSpec(
+        "robot-to-robot",
+        robot_to_human_phases(options or SequenceOptions(), to_robot=True),
+        description="the giving robot fetches the object and hands it to the receiving robot",
+    )
+
+
+def robot_to_robot_receiver(options: SequenceOptions | None = None) -> SequenceSpec:
+    """Robot-to-robot handover, the receiving robot's machine: human-to-robot's, with its grasp check and retry."""
+    return SequenceSpec(
+        "robot-to-robot-receiver",
+        human_to_robot_phases(options or SequenceOptions(), from_robot=True),
+        description="the receiving robot takes the object from the giving robot, checks its grasp and pulls it away",
     )

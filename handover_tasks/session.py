@@ -23,6 +23,7 @@ from fsmcore.engine.scene import SceneSpec
 from fsmcore.episode.hand_source import HandSource
 from fsmcore.episode.runner import EpisodeResult, EpisodeRunner, Monitor, RunConfig, TickObserver
 from fsmcore.episode.summary import episode_summary
+from fsmcore.errors import ConfigError
 from fsmcore.machine.catalog import Catalog
 from fsmcore.machine.compiler import CompiledSequence
 from fsmcore.machine.context import Episode, Target, Thresholds
@@ -35,7 +36,7 @@ from handover_tasks.participants import make_hand_source
 from handover_tasks.participants.recording import samples_from_trace, write_recording
 from handover_tasks.run_folder import SUMMARY_FORMAT_VERSION
 from handover_tasks.sequences import SequenceOptions
-from handover_tasks.tasks import HANDOVER_POSE, TASKS, targets
+from handover_tasks.tasks import HANDOVER_POSE, MEETING_STANDOFF, TASKS, targets
 
 
 @dataclass(frozen=True)
@@ -81,8 +82,12 @@ class HandoverRun:
         self.impedance()  # refuses, before anything runs, gains the control rate cannot hold
 
     def targets(self) -> Mapping[str, Target]:
-        """The task's named targets, for ``move_to``."""
-        return targets(HANDOVER_POSE, self.options.retreat)
+        """The task's named targets, for ``move_to``; two robots meet straight in (``MEETING_STANDOFF``)."""
+        return targets(HANDOVER_POSE, self.options.retreat, self._standoff)
+
+    @property
+    def _standoff(self) -> float | None:
+        return None if TASKS[self.task].partner is None else MEETING_STANDOFF
 
     @cached_property
     def compiled(self) -> CompiledSequence:
@@ -98,6 +103,21 @@ class HandoverRun:
             return self.sequence
         declaration = self.sequence if self.sequence is not None else TASKS[self.task].build(self.options)
         return compile_checked(declaration, self.catalog, targets=self.targets().keys())
+
+    @cached_property
+    def compiled_partners(self) -> tuple[CompiledSequence, ...]:
+        """The partner robots' sequences (the task's ``partner``), validated and compiled; none without one."""
+        partner = TASKS[self.task].partner
+        if partner is None:
+            return ()
+        return (compile_checked(partner.build(self.options), self.catalog, targets=self.targets().keys()),)
+
+    def partner_targets(self) -> Mapping[str, Target]:
+        """The partner robot's named targets: the handover is its meeting point with the first robot."""
+        partner = TASKS[self.task].partner
+        if partner is None:
+            raise ConfigError(f"task {self.task} has no partner robot")
+        return targets(partner.meeting(HANDOVER_POSE, self.scene.object), self.options.retreat, self._standoff)
 
     def impedance(self) -> ImpedanceBehavior:
         """The behavior with this run's overrides applied, stable at the run's control rate.
@@ -163,6 +183,22 @@ def run_handover(
     try:
         robot = Robot(world.robot, propulsion=PROPULSIONS[run.propulsion]())
         episode = Episode(world, robot, run.impedance(), run.thresholds, run.targets())
+        partners = [
+            (
+                partner_compiled,
+                Episode(
+                    world,
+                    Robot(partner.robot, propulsion=PROPULSIONS[run.propulsion]()),
+                    run.impedance(),
+                    run.thresholds,
+                    run.partner_targets(),
+                    gripper=partner.gripper,
+                    log=episode.log,
+                    name=partner.name,
+                ),
+            )
+            for partner, partner_compiled in zip(world.partners, run.compiled_partners, strict=True)
+        ]
         runner = EpisodeRunner(
             world,
             compiled,
@@ -174,9 +210,13 @@ def run_handover(
             monitors=monitors,
             observers=observers,
             seed=run.seed,
+            partners=partners,
         )
         result = runner.run()
         result.extra.update(source.report())
+        if partners:
+            result.extra["object_held_by"] = sorted(world.holding())
+            result.extra["partner_sequences"] = [compiled.sequence.name for compiled in run.compiled_partners]
         return result
     finally:
         world.close()
@@ -184,6 +224,8 @@ def run_handover(
 
 def write_outputs(run: HandoverRun, result: EpisodeResult, out: Path) -> list[Path]:
     """Write ``summary.json``, ``trace.csv`` and ``hand.csv`` into ``out`` (created if needed); return the paths.
+
+    A run with partner robots also writes their series, ``partners.csv`` (``fsmcore.episode.crew``).
 
     ``summary.json`` starts with its ``format_version`` and ends with the handovers' ``metrics``.
 
@@ -199,4 +241,8 @@ def write_outputs(run: HandoverRun, result: EpisodeResult, out: Path) -> list[Pa
     result.trace.write_csv(series)
     hand = out / "hand.csv"
     write_recording(hand, samples_from_trace(result.trace))
-    return [summary, series, hand]
+    if result.crew is None:
+        return [summary, series, hand]
+    crew = out / "partners.csv"
+    result.crew.write_csv(crew)
+    return [summary, series, hand, crew]

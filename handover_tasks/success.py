@@ -14,9 +14,10 @@ from collections.abc import Callable
 import numpy as np
 
 from fsmcore.engine.interfaces import Holder, World
+from fsmcore.engine.scene import ObjectSpec, facing
 from fsmcore.episode.runner import Verdict
 from fsmcore.episode.trace import HOLDER_CODES, Trace
-from fsmcore.geometry import Pose
+from fsmcore.geometry import Pose, quat_mul
 from fsmcore.machine.context import Thresholds
 
 MOVED_AWAY = 0.25
@@ -81,3 +82,44 @@ def collaborative(handover: Pose, thresholds: Thresholds) -> Callable[[World, Tr
         )
 
     return judge
+
+
+def robot_to_robot(handover: Pose, thresholds: Thresholds) -> Callable[[World, Trace], Verdict]:
+    """The receiving robot (the first partner) alone holds the object, closed above beta, and both robots moved apart.
+
+    Each robot's end-effector must end ``MOVED_AWAY`` from where it met the other: the giver's from
+    ``handover``, the receiver's from its own meeting point (``receiver_handover``).
+    """
+    beta = thresholds.beta
+
+    def judge(world: World, trace: Trace) -> Verdict:
+        receiver = world.partners[0]
+        holding = world.holding()
+        meeting = receiver_handover(handover, world.spec.object)
+        apart = receiver.robot.ee_pose().distance_to(meeting)
+        aperture = receiver.gripper.aperture()
+        held_by = ", ".join(sorted(holding)) or "nobody"
+        return _verdict(
+            [
+                (holding == {receiver.name}, f"object held by {held_by} (need {receiver.name} alone)"),
+                (aperture > beta, f"{receiver.name} gripper aperture {aperture:.3f} (need > beta = {beta:g})"),
+                _moved_away(world, handover),
+                (
+                    apart >= MOVED_AWAY,
+                    f"{receiver.name} end-effector {apart:.3f} m from its meeting point (need >= {MOVED_AWAY})",
+                ),
+            ],
+            Holder.ROBOT,
+        )
+
+    return judge
+
+
+def receiver_handover(handover: Pose, obj: ObjectSpec) -> Pose:
+    """Where the receiving robot's grasp centre meets the giver's: on the object's far end, facing the giver.
+
+    The giver holds the object's near end at ``handover`` (its grasp centre ``grasp_offset`` from the
+    object's centre), so the far end's grasp point is twice that further along the giver's x axis.
+    """
+    far = handover.compose(Pose.of((2.0 * obj.grasp_offset, 0.0, 0.0)))
+    return Pose(far.position, quat_mul(handover.quaternion, facing(np.pi)))

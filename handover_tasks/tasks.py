@@ -13,8 +13,10 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
+import numpy as np
+
 from fsmcore.engine.interfaces import World
-from fsmcore.engine.scene import HAND_REST, OBJECT_START, Layout, ObjectSpec, object_in_hand
+from fsmcore.engine.scene import HAND_REST, OBJECT_START, Layout, ObjectSpec, facing, object_in_hand
 from fsmcore.episode.runner import Verdict
 from fsmcore.episode.trace import Trace
 from fsmcore.geometry import Pose
@@ -36,14 +38,42 @@ def _object_waypoints(episode: Episode) -> Sequence[Pose]:
     return standoff, grasp
 
 
-def targets(handover: Pose, retreat: float) -> Mapping[str, Target]:
-    """The named targets the shipped sequences fly to."""
+def targets(handover: Pose, retreat: float, standoff: float | None = None) -> Mapping[str, Target]:
+    """The named targets the shipped sequences fly to.
+
+    ``standoff``: the handover is approached straight along the end-effector's x axis from this far (m)
+    back, as two robots must meet (the object slides between the receiver's fingers, never sideways).
+    """
     back = handover.compose(Pose.of((-retreat, 0.0, 0.0)))
+    meeting = (handover,) if standoff is None else (handover.compose(Pose.of((-standoff, 0.0, 0.0))), handover)
     return {
         "object": _object_waypoints,
-        "handover": lambda _episode: (handover,),
+        "handover": lambda _episode: meeting,
         "retreat": lambda _episode: (back,),
     }
+
+
+HAND_PARKED = Pose.of((0.4, 1.2, 0.0), facing(-0.5 * np.pi))
+"""Where the person's hand waits in a task without the person: well clear of both robots' paths."""
+MEETING_STANDOFF = 0.15
+"""Two robots fly their last this far (m) straight in to the handover location."""
+RECEIVER_START = Pose.of((2.0, 0.0, 0.0), facing(np.pi))
+"""Where the receiving robot's body starts in robot-to-robot: facing the giver across the handover location."""
+
+
+@dataclass(frozen=True)
+class PartnerRole:
+    """A second robot's part in a task (robot-to-robot): its start, its sequence, where it meets the first.
+
+    Attributes:
+        build: makes its sequence from the open choices.
+        start: its body's starting pose.
+        meeting: where its end-effector meets the first robot's, from the first's handover pose and the object.
+    """
+
+    build: Callable[[sequences.SequenceOptions], SequenceSpec]
+    start: Pose
+    meeting: Callable[[Pose, ObjectSpec], Pose]
 
 
 @dataclass(frozen=True)
@@ -55,15 +85,20 @@ class Task:
         robot_gives_first: the robot starts with the object to fetch (else the person holds it).
         judge: makes the success criterion from the handover pose and the thresholds.
         default_participant: the participant a plain ``handover run`` uses; it must fit the task.
+        partner: a second robot's part (robot-to-robot): the scene gets it and the person's hand waits
+            parked (``HAND_PARKED``); None in the tasks with a person.
     """
 
     build: Callable[[sequences.SequenceOptions], SequenceSpec]
     robot_gives_first: bool
     judge: Callable[[Pose, Thresholds], Callable[[World, Trace], Verdict]]
     default_participant: str
+    partner: PartnerRole | None = None
 
     def layout(self, obj: ObjectSpec) -> Layout:
-        """Where robot, object and hand start."""
+        """Where robot, object and hand start (and the partner robot, if the task has one)."""
+        if self.partner is not None:
+            return Layout(Pose(), OBJECT_START, HAND_PARKED, hand_holds_object=False, partners=(self.partner.start,))
         if self.robot_gives_first:
             return Layout(Pose(), OBJECT_START, HAND_REST, hand_holds_object=False)
         return Layout(Pose(), object_in_hand(HAND_REST, obj), HAND_REST, hand_holds_object=True)
@@ -88,4 +123,15 @@ TASKS.add(
     "collaborative",
     "the person hands the object to the robot, and the robot hands it back",
     Task(sequences.collaborative, robot_gives_first=False, judge=success.collaborative, default_participant="partner"),
+)
+TASKS.add(
+    "robot-to-robot",
+    "one free flyer fetches the object and hands it to another, which checks its grasp and pulls it away",
+    Task(
+        sequences.robot_to_robot,
+        robot_gives_first=True,
+        judge=success.robot_to_robot,
+        default_participant="absent",
+        partner=PartnerRole(sequences.robot_to_robot_receiver, RECEIVER_START, success.receiver_handover),
+    ),
 )

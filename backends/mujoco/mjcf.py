@@ -26,6 +26,21 @@ ARM_MOTORS = {"tilt": "tilt_motor", "pan": "pan_motor"}
 GRASP_WELDS = {"robot": "grasp_robot", "human": "grasp_hand"}
 
 
+def arm_lock(joint: str) -> str:
+    """The joint equality that locks arm joint ``joint`` (a partner's joints have prefixed names)."""
+    return ARM_LOCKS.get(joint, f"lock_{joint}")
+
+
+def arm_motor(joint: str) -> str:
+    """The torque motor on arm joint ``joint``."""
+    return ARM_MOTORS.get(joint, f"{joint}_motor")
+
+
+def grasp_weld(grasper: str) -> str:
+    """The weld that holds the object to ``grasper``: the robot, the hand or a partner robot."""
+    return GRASP_WELDS.get(grasper, f"grasp_{grasper}")
+
+
 def _sub(parent: ET.Element, tag: str, **attrs: object) -> ET.Element:
     return ET.SubElement(
         parent, tag, {key: value if isinstance(value, str) else attribute_text(value) for key, value in attrs.items()}
@@ -120,7 +135,7 @@ def _actuators(root: ET.Element, model: Model) -> None:
             forcerange=(-servo.limit, servo.limit),
         )
     for joint in model.locked:
-        _sub(actuators, "motor", name=ARM_MOTORS[joint], joint=joint, gear=(1.0,))
+        _sub(actuators, "motor", name=arm_motor(joint), joint=joint, gear=(1.0,))
 
 
 def _equalities(root: ET.Element, model: Model) -> None:
@@ -129,14 +144,14 @@ def _equalities(root: ET.Element, model: Model) -> None:
         _sub(
             equality,
             "joint",
-            name=ARM_LOCKS[joint],
+            name=arm_lock(joint),
             joint1=joint,
             polycoef=(0, 0, 0, 0, 0),
             solref=(0.004, 1.0),
             solimp=(0.99, 0.999, 0.001),
         )
     for holder, link in model.grasp_links.items():
-        _sub(equality, "weld", name=GRASP_WELDS[holder], body1=link, body2=OBJECT, active="false", solref=(0.01, 1.0))
+        _sub(equality, "weld", name=grasp_weld(holder), body1=link, body2=OBJECT, active="false", solref=(0.01, 1.0))
 
 
 def scene_xml(model: Model, timestep: float) -> str:
@@ -173,7 +188,7 @@ def scene_xml(model: Model, timestep: float) -> str:
     _sub(_sub(root, "default"), "geom", solref=(0.004, 1.0), solimp=(0.95, 0.99, 0.001))
     world = _sub(root, "worldbody")
     _sub(world, "light", name="key", pos=(0.5, -1.5, 2.5), dir=(0.0, 0.5, -1.0), directional="true")
-    for link in (model.robot, model.object, model.hand):
+    for link in (model.robot, model.object, model.hand, *model.partners):
         _body(world, link)
     _actuators(root, model)
     _equalities(root, model)

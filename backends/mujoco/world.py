@@ -18,7 +18,8 @@ from backends.hand import ServoHand
 from backends.mujoco import mjcf
 from backends.mujoco.view import MujocoFrameRenderer, MujocoLiveView
 from backends.world import EngineWorld
-from fsmcore.engine.interfaces import FreeFlyer, Gripper
+from fsmcore.engine.interfaces import FreeFlyer, Gripper, Partner
+from fsmcore.engine.scene import partner_name
 from fsmcore.engine.view import Camera, FrameRenderer, LiveView
 from fsmcore.geometry import (
     Pose,
@@ -59,32 +60,37 @@ def _name_id(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str) -> int:
 
 
 class MujocoFreeFlyer(FreeFlyer):
-    """The robot's body, arm and flashlight, read from and commanded through ``MjData``."""
+    """A robot's body, arm and flashlight, read from and commanded through ``MjData``.
 
-    def __init__(self, world: MujocoWorld) -> None:
+    Args:
+        world: the world being built.
+        robot: which robot: ``robot`` (the first) or a partner's name; its readings are cached under it.
+    """
+
+    def __init__(self, world: MujocoWorld, robot: str = "robot") -> None:
         model = world.model
+        start = names.prefix(robot)
         self._model = model
         self._data = world.data
-        self._readings = world.readings
-        self._body = _name_id(model, mujoco.mjtObj.mjOBJ_BODY, names.ROBOT)
-        self._site = _name_id(model, mujoco.mjtObj.mjOBJ_SITE, names.EE_SITE)
-        self._flashlight = _name_id(model, mujoco.mjtObj.mjOBJ_SITE, names.FLASHLIGHT)
+        self._readings = world.readings.scoped(start)
+        self._body = _name_id(model, mujoco.mjtObj.mjOBJ_BODY, start + names.ROBOT)
+        self._site = _name_id(model, mujoco.mjtObj.mjOBJ_SITE, start + names.EE_SITE)
+        self._flashlight = _name_id(model, mujoco.mjtObj.mjOBJ_SITE, start + names.FLASHLIGHT)
         free = int(model.body_jntadr[self._body])
         self._qpos = int(model.jnt_qposadr[free])
         dof = int(model.jnt_dofadr[free])
-        arm = [_name_id(model, mujoco.mjtObj.mjOBJ_JOINT, name) for name in names.ARM_JOINTS]
+        joints = [start + name for name in names.ARM_JOINTS]
+        arm = [_name_id(model, mujoco.mjtObj.mjOBJ_JOINT, name) for name in joints]
         self._arm_qpos = np.array([model.jnt_qposadr[j] for j in arm])
         self._dofs = np.concatenate((np.arange(dof, dof + 6), [model.jnt_dofadr[j] for j in arm]))
         self._jacp = np.zeros((3, model.nv))
         self._jacr = np.zeros((3, model.nv))
         self._mass = np.zeros((model.nv, model.nv))
         self._signal = 0.0
-        self._gripper = _name_id(model, mujoco.mjtObj.mjOBJ_BODY, names.GRIPPER)
+        self._gripper = _name_id(model, mujoco.mjtObj.mjOBJ_BODY, start + names.GRIPPER)
         self._disturbance: tuple[Vector, Vector] | None = None
-        self._locks = [_name_id(model, mujoco.mjtObj.mjOBJ_EQUALITY, mjcf.ARM_LOCKS[name]) for name in names.ARM_JOINTS]
-        self._arm_motors = [
-            _name_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, mjcf.ARM_MOTORS[name]) for name in names.ARM_JOINTS
-        ]
+        self._locks = [_name_id(model, mujoco.mjtObj.mjOBJ_EQUALITY, mjcf.arm_lock(name)) for name in joints]
+        self._arm_motors = [_name_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, mjcf.arm_motor(name)) for name in joints]
 
     def _body_rotation(self) -> Vector:
         return self._data.xmat[self._body].reshape(3, 3)
@@ -205,19 +211,27 @@ class MujocoFreeFlyer(FreeFlyer):
 
 
 class MujocoGripper(Gripper):
-    """The two fingers' integrated-velocity drives, and the palm's sensor (``backends.palm``)."""
+    """A robot's two fingers' integrated-velocity drives, and its palm's sensor (``backends.palm``).
 
-    def __init__(self, world: MujocoWorld) -> None:
+    Args:
+        world: the world being built.
+        robot: the free flyer the gripper is on (its name prefixes the fingers' names).
+        name: that robot's name: ``robot`` (the first) or a partner's.
+    """
+
+    def __init__(self, world: MujocoWorld, robot: MujocoFreeFlyer, name: str = "robot") -> None:
         model = world.model
         spec = world.spec.robot.gripper
         self._data = world.data
         self._travel = spec.finger_travel
         self._speed = spec.finger_speed
         self._world = world
-        joints = [_name_id(model, mujoco.mjtObj.mjOBJ_JOINT, name) for name in names.FINGERS]
+        self._robot = robot
+        fingers = [names.prefix(name) + finger for finger in names.FINGERS]
+        joints = [_name_id(model, mujoco.mjtObj.mjOBJ_JOINT, finger) for finger in fingers]
         self._qpos = [int(model.jnt_qposadr[j]) for j in joints]
         self._dofs = [int(model.jnt_dofadr[j]) for j in joints]
-        self._actuators = np.array([_name_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, name) for name in names.FINGERS])
+        self._actuators = np.array([_name_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, finger) for finger in fingers])
         self._closed = True
 
     @override
@@ -247,7 +261,7 @@ class MujocoGripper(Gripper):
 
     @override
     def object_detected(self) -> bool:
-        return self._world.object_in_palm()
+        return self._world.object_in_palm(self._robot)
 
 
 class MujocoHand(ServoHand):
@@ -311,16 +325,25 @@ class MujocoWorld(EngineWorld):
         self._object_geom = _name_id(model, mujoco.mjtObj.mjOBJ_GEOM, names.OBJECT)
         free = int(model.body_jntadr[self._object_body])
         self._object_dof = int(model.jnt_dofadr[free])
-        self._pad_of_geom = {_name_id(model, mujoco.mjtObj.mjOBJ_GEOM, pad): pad for pad in names.PAD_GRASPER}
+        self._pad_of_geom = {
+            _name_id(model, mujoco.mjtObj.mjOBJ_GEOM, pad): pad for pad in names.pad_graspers(self.spec)
+        }
         self._welds = {
-            holder: _name_id(model, mujoco.mjtObj.mjOBJ_EQUALITY, name) for holder, name in mjcf.GRASP_WELDS.items()
+            holder: _name_id(model, mujoco.mjtObj.mjOBJ_EQUALITY, mjcf.grasp_weld(holder))
+            for holder in self.neutral.grasp_links
         }
         self._grasper_body = {
             holder: _name_id(model, mujoco.mjtObj.mjOBJ_BODY, link) for holder, link in self.neutral.grasp_links.items()
         }
         self.robot = MujocoFreeFlyer(self)
-        self.gripper = MujocoGripper(self)
+        self.gripper = MujocoGripper(self, self.robot)
         self.hand = MujocoHand(self)
+        names_ = [partner_name(index) for index in range(len(self.spec.layout.partners))]
+        self._partner_robots = [MujocoFreeFlyer(self, name) for name in names_]
+        self.partners = tuple(
+            Partner(name, robot, MujocoGripper(self, robot, name))
+            for name, robot in zip(names_, self._partner_robots, strict=True)
+        )
 
     @override
     def _place_pads(self, opening: float) -> None:
@@ -387,6 +410,8 @@ class MujocoWorld(EngineWorld):
         """The second half of the split step, then whole steps; the next ``_sync`` opens the next step."""
         model, data = self.model, self.data
         self.robot.refresh_disturbance()
+        for robot in self._partner_robots:
+            robot.refresh_disturbance()
         mujoco.mj_step2(model, data)
         if steps > 1:
             mujoco.mj_step(model, data, nstep=steps - 1)

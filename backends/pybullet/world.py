@@ -25,13 +25,13 @@ from typing_extensions import override
 
 from backends import model as names
 from backends.hand import ServoHand
-from backends.pybullet.bodies import load, wxyz, xyzw
+from backends.pybullet.bodies import Body, load, wxyz, xyzw
 from backends.pybullet.engine import pb
 from backends.pybullet.servos import FingerBank, ServoBank
 from backends.pybullet.view import PybulletFrameRenderer, PybulletLiveView, ViewHandles
 from backends.world import EngineWorld
-from fsmcore.engine.interfaces import FreeFlyer, Gripper
-from fsmcore.engine.scene import SceneSpec
+from fsmcore.engine.interfaces import FreeFlyer, Gripper, Partner
+from fsmcore.engine.scene import SceneSpec, partner_name
 from fsmcore.engine.view import Camera, FrameRenderer, LiveView
 from fsmcore.geometry import Pose, Twist, Vector, as_vector, cross, norm, quat_to_mat
 
@@ -44,16 +44,22 @@ _MAX_GRASP_FORCE = 1000.0
 
 
 class PybulletFreeFlyer(FreeFlyer):
-    """The robot's body, arm and flashlight in PyBullet."""
+    """A robot's body, arm and flashlight in PyBullet.
 
-    def __init__(self, world: PybulletWorld) -> None:
-        self._readings = world.readings
+    Args:
+        world: the world being built.
+        body: the robot's multibody (the first robot's, or a partner's).
+        robot: its name, ``robot`` or a partner's: it prefixes the names of its links and its readings.
+    """
+
+    def __init__(self, world: PybulletWorld, body: Body, robot: str = "robot") -> None:
+        start = names.prefix(robot)
+        self._readings = world.readings.scoped(start)
         self._client = world.client
-        self._body = world.robot_body
-        body = self._body
-        self._gripper = body.links[names.GRIPPER]
+        self._body = body
+        self._gripper = body.links[start + names.GRIPPER]
         self._ee_offset = np.array(world.neutral.site(names.GRIPPER, names.EE_SITE))
-        self._arm = [body.joints[name] for name in names.ARM_JOINTS]
+        self._arm = [body.joints[start + name] for name in names.ARM_JOINTS]
         self._v_index = [body.movable.index(joint) + 6 for joint in self._arm]
         self._signal = 0.0
         self._disturbance: tuple[Vector, Vector] | None = None
@@ -61,6 +67,11 @@ class PybulletFreeFlyer(FreeFlyer):
         self._arm_torques = [0.0] * len(self._arm)
         self._arm_locked = False
         self.set_arm_locked(True)
+
+    @property
+    def body(self) -> Body:
+        """The robot's multibody."""
+        return self._body
 
     def _rotation(self) -> Vector:
         return self._readings.array("base_rotation", lambda: quat_to_mat(self.base_pose().quaternion))
@@ -246,17 +257,23 @@ class PybulletFreeFlyer(FreeFlyer):
 
 
 class PybulletGripper(Gripper):
-    """Two fingers whose set-point moves at the finger speed, and the palm's sensor (``backends.palm``)."""
+    """A robot's two fingers whose set-point moves at the finger speed, and its palm's sensor (``backends.palm``).
 
-    def __init__(self, world: PybulletWorld) -> None:
-        self._body = world.robot_body
-        self._joints = [self._body.joints[drive.joint] for drive in world.neutral.fingers]
-        self.drives = FingerBank(
-            self._body, world.neutral.fingers, self._body.joint_inertia(self._joints), world.spec.timestep
-        )
-        self._travel = world.neutral.fingers[0].travel
+    Args:
+        world: the world being built.
+        robot: the free flyer the gripper is on.
+        name: that robot's name, ``robot`` or a partner's.
+    """
+
+    def __init__(self, world: PybulletWorld, robot: PybulletFreeFlyer, name: str = "robot") -> None:
+        self._body = robot.body
+        drives = [drive for drive in world.neutral.fingers if drive.joint in self._body.joints]
+        self._joints = [self._body.joints[drive.joint] for drive in drives]
+        self.drives = FingerBank(self._body, drives, self._body.joint_inertia(self._joints), world.spec.timestep)
+        self._travel = drives[0].travel
         self._world = world
-        self._readings = world.readings
+        self._robot = robot
+        self._readings = world.readings.scoped(names.prefix(name))
 
     @override
     def open(self) -> None:
@@ -284,7 +301,7 @@ class PybulletGripper(Gripper):
 
     @override
     def object_detected(self) -> bool:
-        return self._world.object_in_palm()
+        return self._world.object_in_palm(self._robot)
 
 
 class PybulletHand(ServoHand):
@@ -357,18 +374,34 @@ class PybulletWorld(EngineWorld):
             self.robot_body = load(client, Path(folder), self.neutral.robot, fixed=False)
             self.object_body = load(client, Path(folder), self.neutral.object, fixed=False)
             self.hand_body = load(client, Path(folder), self.neutral.hand, fixed=True)
+            partner_bodies = [load(client, Path(folder), partner, fixed=False) for partner in self.neutral.partners]
         self._time = 0.0
-        owners = {"robot": self.robot_body, "human": self.hand_body}
+        partner_names = [partner_name(index) for index in range(len(partner_bodies))]
+        owners = {
+            "robot": self.robot_body,
+            "human": self.hand_body,
+            **dict(zip(partner_names, partner_bodies, strict=True)),
+        }
         self._pads = {
-            (owners[grasper].id, owners[grasper].links[pad]): pad for pad, grasper in names.PAD_GRASPER.items()
+            (owners[grasper].id, owners[grasper].links[pad]): pad
+            for pad, grasper in names.pad_graspers(self.spec).items()
         }
         self._grasper = {
             holder: (owners[holder].id, owners[holder].links[link]) for holder, link in self.neutral.grasp_links.items()
         }
         self._constraints: dict[str, int] = {}
-        self.robot = PybulletFreeFlyer(self)
-        self.gripper = PybulletGripper(self)
+        self.robot = PybulletFreeFlyer(self, self.robot_body)
+        self.gripper = PybulletGripper(self, self.robot)
         self.hand = PybulletHand(self)
+        self.partner_bodies = partner_bodies
+        self._crew: list[tuple[PybulletGripper, PybulletFreeFlyer]] = []
+        """Each partner's gripper and robot, as this engine built them."""
+        for name, body in zip(partner_names, partner_bodies, strict=True):
+            robot = PybulletFreeFlyer(self, body, name)
+            self._crew.append((PybulletGripper(self, robot, name), robot))
+        self.partners = tuple(
+            Partner(name, robot, gripper) for name, (gripper, robot) in zip(partner_names, self._crew, strict=True)
+        )
 
     @override
     def _place_pads(self, opening: float) -> None:
@@ -422,11 +455,16 @@ class PybulletWorld(EngineWorld):
         """Apply the drives, servos and forces again before each step: Bullet clears them after one."""
         client, dt = self.client, self.spec.timestep
         fingers, servos = self.gripper.drives, self.hand.servos
+        partners = [(gripper.drives, robot) for gripper, robot in self._crew]
         for _ in range(steps):
             fingers.advance(dt)
             fingers.apply()
             servos.apply()
             self.robot.apply_forces()
+            for partner_fingers, partner_robot in partners:
+                partner_fingers.advance(dt)
+                partner_fingers.apply()
+                partner_robot.apply_forces()
             pb.stepSimulation(physicsClientId=client)
         self._time += steps * dt
 
@@ -439,7 +477,11 @@ class PybulletWorld(EngineWorld):
     def _speeds(self) -> Vector:
         robot, obj = self.robot.base_twist(), self.object_twist()
         _, joints = self.robot.movable_joint_states()
-        return np.concatenate((robot.linear, robot.angular, obj.linear, obj.angular, joints))
+        speeds: list[Vector | tuple[float, ...]] = [robot.linear, robot.angular, obj.linear, obj.angular, joints]
+        for _, partner in self._crew:
+            twist = partner.base_twist()
+            speeds.extend((twist.linear, twist.angular, partner.movable_joint_states()[1]))
+        return np.concatenate(speeds)
 
     @override
     def object_pose(self) -> Pose:
@@ -470,6 +512,7 @@ class PybulletWorld(EngineWorld):
                 (self.robot_body, self.neutral.robot),
                 (self.object_body, self.neutral.object),
                 (self.hand_body, self.neutral.hand),
+                *zip(self.partner_bodies, self.neutral.partners, strict=True),
             ),
             self.neutral.site(names.ROBOT, names.FLASHLIGHT),
         )

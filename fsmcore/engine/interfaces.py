@@ -240,13 +240,28 @@ class Hand(ABC):
         """
 
 
+@dataclass(frozen=True)
+class Partner:
+    """A further free flyer of the scene (``Layout.partners``), with its own gripper: robot-to-robot handover."""
+
+    name: str
+    """Its grasper's name (``fsmcore.engine.scene.partner_name``): ``robot2``, ..."""
+    robot: FreeFlyer
+    gripper: Gripper
+
+
 class World(ABC):
-    """A built scene in one engine: robot, gripper, hand, object and the clock."""
+    """A built scene in one engine: robot, gripper, hand, object and the clock.
+
+    A scene with partners (``Layout.partners``) has further free flyers in ``partners``; ``robot``
+    and ``gripper`` are always the first robot's.
+    """
 
     robot: FreeFlyer
     gripper: Gripper
     hand: Hand
     spec: SceneSpec
+    partners: tuple[Partner, ...] = ()
 
     @property
     @abstractmethod
@@ -273,6 +288,17 @@ class World(ABC):
     @abstractmethod
     def holder(self) -> Holder:
         """Who holds the object: a grasper holds it when both its pads touch it."""
+
+    def holding(self) -> frozenset[str]:
+        """The graspers whose pads both touch the object: ``robot``, ``human`` and partners' names.
+
+        ``holder`` folds every robot into ``Holder.ROBOT``; this says which robot. By default it is
+        read from ``holder`` (a scene without partners).
+        """
+        holder = self.holder()
+        return frozenset(
+            name for name, holds in (("robot", holder.robot_holds), ("human", holder.human_holds)) if holds
+        )
 
     @abstractmethod
     def latch_events(self) -> tuple[LatchEvent, ...]:

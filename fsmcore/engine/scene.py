@@ -218,6 +218,15 @@ class Layout:
     hand: Pose = HAND_REST
     hand_holds_object: bool = False
     """Start with the object between the hand's open pads (the person is the giver)."""
+    partners: tuple[Pose, ...] = ()
+    """Body poses of further free flyers, each built like ``SceneSpec.robot`` with its own gripper
+    (robot-to-robot handover); none in the single-robot tasks. Partner ``i`` (from 0) is named
+    ``partner_name(i)`` in the model, the grasps and the trace."""
+
+
+def partner_name(index: int) -> str:
+    """The name of partner robot ``index`` (from 0): ``robot2``, ``robot3``, ...; the first robot is ``robot``."""
+    return f"robot{index + 2}"
 
 
 @dataclass(frozen=True)

@@ -22,7 +22,9 @@ microseconds (``benchmarks/monitor_cost.py``).
   silently, e.g. a hold);
 * ``release_condition``: the gripper opens on a gripped object (aperture above
   beta) only while the end-effector is faster than alpha; the paper's rule,
-  which a stricter release rule (speed and a sensed pull) implies;
+  which a stricter release rule (speed and a sensed pull) implies; or, between
+  two robots, once the receiving robot has confirmed its grasp
+  (``peer_grasp_confirmed``, the declared hand-over message);
 * ``regrasp_order``: after a failed grasp check, the gripper re-opens and the
   person is signalled again before the gripper closes again in that transfer
   (switching IC off ends the transfer, and the retry with it);
@@ -40,6 +42,7 @@ from fsmcore.geometry import norm
 from fsmcore.machine.compiler import CompiledSequence
 from fsmcore.machine.context import Episode
 from fsmcore.machine.events import Event, EventEntry
+from fsmcore.machine.primitives import peer_grasp_confirmed_since
 
 ISO_TS_15066_HAND_LIMIT = 140.0
 """Maximum permissible quasi-static contact force on hands and fingers (N), ISO/TS 15066."""
@@ -214,7 +217,8 @@ class ReleaseCondition:
         if aperture <= thresholds.beta:
             return None
         speed = episode.robot.plant.ee_twist().speed
-        if speed > thresholds.alpha:
+        signalled = next((entry.t for entry in reversed(episode.log.events) if entry.event == Event.SIGNAL), None)
+        if speed > thresholds.alpha or (signalled is not None and peer_grasp_confirmed_since(episode, signalled)):
             return None
         return (
             f"the gripper opened on the object (aperture {aperture:.2f} > beta {thresholds.beta:g}) in {episode.state}"

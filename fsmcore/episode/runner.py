@@ -36,6 +36,7 @@ from fsmcore.checks import require_positive_finite
 from fsmcore.control.rate import ASTROBEE_CONTROL_RATE, steps_per_tick
 from fsmcore.engine.interfaces import Holder, World
 from fsmcore.episode.causes import Cause, forced_extraction, grip_detail
+from fsmcore.episode.crew import CrewTrace
 from fsmcore.episode.hand_source import HandSource, SceneView
 from fsmcore.episode.monitors import HandForceLimit, invariants
 from fsmcore.episode.trace import COLUMNS, Trace
@@ -155,6 +156,8 @@ class EpisodeResult:
     object_lost: bool
     max_hand_force: float
     extra: dict[str, object] = field(default_factory=dict)
+    crew: CrewTrace | None = None
+    """The partner robots' series, in a run with partners (``World.partners``)."""
 
     @property
     def success(self) -> bool:
@@ -185,6 +188,11 @@ class EpisodeRunner:
             hand-force limit and every invariant of ``fsmcore.episode.monitors``, fresh for this episode.
         observers: called at every tick after the monitors, in order.
         seed: seeds the hand source's random generator.
+        partners: a machine for each of the world's further robots (``World.partners``, in order): its
+            compiled sequence and its episode (named after the partner, sharing ``episode``'s log). Each
+            tick every machine steps, the first robot's first, then every robot's controller; the
+            episode ends once every machine is in a terminal, and a partner's abort, timeout or
+            exhausted retries are the episode's.
     """
 
     def __init__(
@@ -199,6 +207,7 @@ class EpisodeRunner:
         monitors: Sequence[Monitor] | None = None,
         observers: Sequence[TickObserver] = (),
         seed: int = 0,
+        partners: Sequence[tuple[CompiledSequence, Episode]] = (),
     ) -> None:
         self.world = world
         self.sequence = sequence
@@ -217,6 +226,12 @@ class EpisodeRunner:
         self._timed_out = False
         self._unstable = False
         self.trace = Trace(episode.log, int(self.config.time_budget * self.config.control_rate) // 4)
+        self.partners = tuple(
+            EpisodeRunner(world, compiled, crewmate, hand_source, success, handover_pose, self.config, ())
+            for compiled, crewmate in partners
+        )
+        self.crew = CrewTrace([(runner.episode.name, runner.episode.robot) for runner in self.partners])
+        """The partners' series (empty without partners)."""
 
     @property
     def state(self) -> str:
@@ -268,8 +283,15 @@ class EpisodeRunner:
         command = self.hand_source.command(self.view)
         self.world.hand.command(command)
         self._step_machine()
+        for partner in self.partners:
+            if partner._state.terminal is None:
+                partner._step_machine()
         self.episode.robot.tick(self.world.time)
+        for partner in self.partners:
+            partner.episode.robot.tick(self.world.time)
         self.trace.record(self.world, self.episode.robot, command)
+        if self.partners:
+            self.crew.record(self.world)
         for monitor in self.monitors:
             violation = monitor.check(self.episode)
             if violation is not None:
@@ -288,10 +310,12 @@ class EpisodeRunner:
         ticks = 0
         try:
             self._entered(self.sequence.initial)
+            for partner in self.partners:
+                partner._entered(partner.sequence.initial)
             while ticks < max_ticks:
                 ticks += 1
                 self._tick()
-                if self._abort_reason is not None or self._state.terminal is not None:
+                if self._abort_reason is not None or self._all_terminal():
                     break
                 world.step(steps)
                 for change in world.latch_events():
@@ -305,10 +329,14 @@ class EpisodeRunner:
             self._abort(f"{type(error).__name__} in state {self.state}: {error}")
         finally:
             self.hand_source.stop()
-        out_of_time = self._abort_reason is None and self._state.terminal is None
+        out_of_time = self._abort_reason is None and not self._all_terminal()
         if out_of_time:
             self.episode.emit(Event.TIMEOUT, f"episode budget of {self.config.time_budget:g} s")
         return self._judge(ticks, time.perf_counter() - started, out_of_time)
+
+    def _all_terminal(self) -> bool:
+        """Every machine (the first robot's and each partner's) is in a terminal."""
+        return self._state.terminal is not None and all(p._state.terminal is not None for p in self.partners)
 
     def _judge(self, ticks: int, wall_time: float, out_of_time: bool) -> EpisodeResult:
         world = self.world
@@ -328,27 +356,32 @@ class EpisodeRunner:
             sim_time=world.time,
             wall_time=wall_time,
             ticks=ticks,
-            retries=sum(self.episode.counters.values()),
+            retries=sum(sum(runner.episode.counters.values()) for runner in (self, *self.partners)),
             holder_at_end=holder,
             object_lost=lost,
             max_hand_force=float(np.linalg.norm(forces, axis=1).max()) if len(forces) else 0.0,
+            crew=self.crew if self.partners else None,
         )
 
     def _cause(self, out_of_time: bool, verdict: Verdict, holder: Holder, lost: bool) -> tuple[Cause, str]:
         """The first cause that applies, in ``Cause``'s order, and the reason given with it."""
         log = self.episode.log
         torn = forced_extraction(log.events, self.trace.column("t"), self.trace.column("hand_target_closure"))
-        exhausted = log.first(Event.RETRY_LIMIT)
+        machines = (self, *self.partners)
+        exhausted = next(
+            (found for runner in machines if (found := log.first(runner.episode.prefix + Event.RETRY_LIMIT))), None
+        )
         judged = "; ".join(verdict.reasons)
         if self._abort_reason is not None:
             return Cause.ABORTED, self._abort_reason
-        if self.sequence.terminal_kind(self.state) is TerminalKind.ABORTED:
-            return Cause.ABORTED, self._aborted_detail()
+        for runner in machines:
+            if runner.sequence.terminal_kind(runner.state) is TerminalKind.ABORTED:
+                return Cause.ABORTED, runner._aborted_detail()
         if torn is not None:
             return Cause.FORCED_EXTRACTION, f"the grip was torn open at {torn.t:.3f} s ({torn.detail}); {judged}"
         if out_of_time:
             return Cause.TIMEOUT, f"no terminal within {self.config.time_budget:g} s"
-        if self._timed_out:
+        if any(runner._timed_out for runner in machines):
             return Cause.TIMEOUT, self._timeout_detail()
         if exhausted is not None:
             return Cause.SEQUENCE_INCOMPLETE, f"gave up: {exhausted.detail}; {judged}"
@@ -371,7 +404,7 @@ class EpisodeRunner:
         return f"reached terminal {self.state} from {came_from}{why}"
 
     def _timeout_detail(self) -> str:
-        timeouts = [entry.detail for entry in self.episode.log.events if entry.event == Event.TIMEOUT]
+        timeouts = [entry.detail for entry in self.episode.log.events if entry.event.endswith(Event.TIMEOUT)]
         return f"timed out in {timeouts[0]}" if timeouts else "timed out"
 
 
@@ -379,5 +412,6 @@ def _object_lost(world: World, holder: Holder) -> bool:
     if holder is not Holder.NONE:
         return False
     pose = world.object_pose()
-    nearest = min(pose.distance_to(world.robot.ee_pose()), pose.distance_to(world.hand.pose()))
+    graspers = (world.robot.ee_pose(), world.hand.pose(), *(partner.robot.ee_pose() for partner in world.partners))
+    nearest = min(pose.distance_to(grasper) for grasper in graspers)
     return nearest > LOST_DISTANCE

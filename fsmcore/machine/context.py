@@ -8,9 +8,10 @@ from dataclasses import dataclass, fields
 from fsmcore.checks import require_positive_finite
 from fsmcore.control.impedance import ImpedanceBehavior
 from fsmcore.control.robot import Robot
-from fsmcore.engine.interfaces import World
+from fsmcore.engine.interfaces import Gripper, World
 from fsmcore.errors import ConfigError, UnknownNameError
 from fsmcore.geometry import Pose
+from fsmcore.machine.declaration import SEPARATOR
 from fsmcore.machine.events import EventLog
 
 
@@ -65,14 +66,26 @@ class Episode:
         behavior: ImpedanceBehavior,
         thresholds: Thresholds,
         targets: Mapping[str, Target],
+        *,
+        gripper: Gripper | None = None,
+        log: EventLog | None = None,
+        name: str = "",
     ) -> None:
+        """An episode of the first robot, or of a partner robot (``World.partners``).
+
+        ``gripper`` (default the world's), ``log`` (default a new one) and ``name`` serve a partner: its
+        own gripper, the first robot's log, and its name, which prefixes every state path and event it
+        records (``robot2.approach.open_gripper``, ``robot2.release``).
+        """
         self.world = world
         self.robot = robot
-        self.gripper = world.gripper
+        self.gripper = gripper or world.gripper
         self.behavior = behavior
         self.thresholds = thresholds
         self.targets = targets
-        self.log = EventLog()
+        self.log = log or EventLog()
+        self.name = name
+        self.prefix = f"{name}{SEPARATOR}" if name else ""
         self.state = ""
         self.entered_at = 0.0
         self.counters: dict[str, int] = {}
@@ -90,14 +103,14 @@ class Episode:
 
     def entered(self, path: str) -> None:
         """Mark the start of a state: logs it, resets its clock and its ``held_for`` memories."""
-        self.log.enter(self.world.time, path)
+        self.log.enter(self.world.time, self.prefix + path)
         self.state = path
         self.entered_at = self.world.time
         self._since.clear()
 
     def emit(self, event: str, detail: str = "") -> None:
         """Record an event at the current time."""
-        self.log.emit(self.world.time, event, detail)
+        self.log.emit(self.world.time, self.prefix + event, detail)
 
     def held_for(self, key: str, condition: bool) -> float:
         """How long (s) ``condition`` has held without a break in this state, under ``key``."""

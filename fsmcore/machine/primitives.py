@@ -14,6 +14,7 @@ import math
 from fsmcore.control.impedance import operational_inertia
 from fsmcore.machine.catalog import Catalog
 from fsmcore.machine.context import Episode
+from fsmcore.machine.declaration import SEPARATOR
 from fsmcore.machine.events import Event
 
 CATALOG = Catalog()
@@ -161,6 +162,37 @@ def ic_off(episode: Episode) -> bool:
 def signalled(episode: Episode) -> bool:
     """The flashlight is on."""
     return episode.robot.plant.signal_level() > 0.0
+
+
+@CATALOG.guard()
+def peer_signalled(episode: Episode) -> bool:
+    """Another robot of the scene (``World.partners``, or the first robot for a partner) has its flashlight on.
+
+    The hand-over signal between two robots: the giver's flashlight tells the receiver the object is offered.
+    """
+    world = episode.world
+    robots = (world.robot, *(partner.robot for partner in world.partners))
+    return any(robot.signal_level() > 0.0 for robot in robots if robot is not episode.robot.plant)
+
+
+def peer_grasp_confirmed_since(episode: Episode, since: float) -> bool:
+    """Another robot has recorded its ``grasp_ok`` at or after ``since`` (s), in the log a partner's episode shares."""
+    for entry in reversed(episode.log.events):
+        if entry.t < since:
+            return False
+        robot, _, event = entry.event.rpartition(SEPARATOR)
+        if event == Event.GRASP_OK and (f"{robot}{SEPARATOR}" if robot else "") != episode.prefix:
+            return True
+    return False
+
+
+@CATALOG.guard()
+def peer_grasp_confirmed(episode: Episode) -> bool:
+    """Another robot has confirmed its grasp of the object (its ``grasp_ok``) since this state was entered.
+
+    The hand-over message between two robots: the receiver's grasp check passed, so the giver may let go.
+    """
+    return peer_grasp_confirmed_since(episode, episode.entered_at)
 
 
 @CATALOG.guard(needs_ic=True)
