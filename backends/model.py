@@ -21,7 +21,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from fsmcore.engine.scene import GRASP_SITE_DEPTH, SceneSpec, partner_name
+from fsmcore.engine.scene import GRASP_SITE_DEPTH, HANDLE_MASS_SHARE, SceneSpec, partner_name
 from fsmcore.geometry import IDENTITY_QUAT, Pose, Vector, quat_conj, quat_mul
 
 ROBOT = "robot"
@@ -32,6 +32,8 @@ EE_SITE = "ee"
 RANGE_SITE = "palm_range"
 FLASHLIGHT = "flashlight"
 OBJECT = "object"
+OBJECT_HANDLES = ("object_handle_near", "object_handle_far")
+"""A cargo bag's handles: its shapes besides the bag (``ObjectSpec.handle``)."""
 HAND = "hand"
 HAND_PALM = "hand_palm"
 HAND_SITE = "hand_grasp"
@@ -42,6 +44,7 @@ HAND_HINGES = ("hand_yaw", "hand_pitch", "hand_roll")
 ROBOT_RGBA = (0.80, 0.82, 0.85, 1.0)
 ARM_RGBA = (0.25, 0.28, 0.32, 1.0)
 OBJECT_RGBA = (0.95, 0.55, 0.10, 1.0)
+HANDLE_RGBA = (0.15, 0.35, 0.75, 1.0)
 HAND_RGBA = (0.93, 0.76, 0.62, 1.0)
 
 _CHAIN_MASS = 0.01
@@ -343,8 +346,34 @@ def _robot(spec: SceneSpec) -> Link:
 
 def _object(spec: SceneSpec) -> Link:
     obj = spec.object
-    shape = Shape(OBJECT, "box", obj.half_size, rgba=OBJECT_RGBA, friction=obj.friction, mass=obj.mass)
-    return Link(OBJECT, spec.layout.object, _shape_inertial(shape), Joint("object_free", JointKind.FREE), (shape,))
+    joint = Joint("object_free", JointKind.FREE)
+    if obj.handle is None:
+        shape = Shape(OBJECT, "box", obj.half_size, rgba=OBJECT_RGBA, friction=obj.friction, mass=obj.mass)
+        return Link(OBJECT, spec.layout.object, _shape_inertial(shape), joint, (shape,))
+    handle_mass = HANDLE_MASS_SHARE * obj.mass
+    bag = Shape(OBJECT, "box", obj.half_size, rgba=OBJECT_RGBA, friction=obj.friction, mass=obj.mass - 2 * handle_mass)
+    reach = obj.half_size[0] + obj.handle[0]
+    handles = tuple(
+        Shape(name, "box", obj.handle, (side * reach, 0.0, 0.0), HANDLE_RGBA, obj.friction, handle_mass)
+        for name, side in zip(OBJECT_HANDLES, (-1.0, 1.0), strict=True)
+    )
+    shapes = (bag, *handles)
+    return Link(OBJECT, spec.layout.object, combined_inertial(shapes), joint, shapes)
+
+
+def combined_inertial(shapes: tuple[Shape, ...]) -> Inertial:
+    """The inertial of solid boxes whose centres lie on the link's x axis (a cargo bag and its handles).
+
+    Each box's own moments, moved to the common centre of mass by the parallel-axis theorem.
+    """
+    mass = sum(shape.mass for shape in shapes)
+    center = sum(shape.mass * shape.position[0] for shape in shapes) / mass
+    diagonal = np.zeros(3)
+    for shape in shapes:
+        own = _shape_inertial(replace(shape, position=(0.0, 0.0, 0.0))).diagonal
+        offset = shape.position[0] - center
+        diagonal += np.array(own) + shape.mass * offset**2 * np.array([0.0, 1.0, 1.0])
+    return Inertial(mass, _vec(diagonal), (center, 0.0, 0.0))
 
 
 def _hand(spec: SceneSpec) -> Link:
@@ -437,7 +466,7 @@ def attribute_text(values: object) -> str:
 
 def pad_opening_on_object(spec: SceneSpec) -> float:
     """The hand's pad joint position with the pads just touching the object (a giver's starting grip)."""
-    return spec.object.half_size[1] - 0.5 * spec.hand.closed_gap - 2e-4
+    return spec.object.grip_half_width - 0.5 * spec.hand.closed_gap - 2e-4
 
 
 def build_model(spec: SceneSpec) -> Model:

@@ -32,7 +32,7 @@ class PalmSensor:
         self._center = np.array([face + 0.5 * reach, 0.0, 0.0])
         """The box's centre in the end-effector's frame (m)."""
         self._half = np.array([0.5 * reach, half_y, half_z])
-        self._object_half = np.array(spec.object.half_size)
+        self._object_half = np.array(spec.object.extent)
 
     def sees(self, ee: Pose, obj: Pose) -> bool:
         """The object at ``obj`` overlaps the sensing box of a gripper whose end-effector is at ``ee``."""

@@ -67,7 +67,7 @@ def _object_in_gripper(spec: SceneSpec) -> Layout:
 def _aperture_on_object(spec: SceneSpec) -> float:
     """The aperture of fingers closed on the object's sides: each finger opens from the closed gap to its width."""
     gripper = spec.robot.gripper
-    return (spec.object.half_size[1] - 0.5 * gripper.closed_gap) / gripper.finger_travel
+    return (spec.object.grip_half_width - 0.5 * gripper.closed_gap) / gripper.finger_travel
 
 
 def _hand_holding(spec: SceneSpec) -> Layout:

@@ -87,9 +87,16 @@ def _move(name: str, target: str, then: tuple[Exit, ...], description: str, opti
     return State(name, (call("move_to", target=target),), then, Timeout(options.move_timeout, "aborted"), description)
 
 
-def _activate_and_signal(then: str) -> tuple[State, State]:
+def _activate_and_signal(then: str, *, grab_first: bool = False) -> tuple[State, State]:
+    """Impedance control on, then the signal; ``grab_first``: impedance control on leads to ``grab_early`` instead."""
     return (
-        _state("activate_ic", "impedance_on", "ic_on", "signal", "switch impedance control on"),
+        _state(
+            "activate_ic",
+            "impedance_on",
+            "ic_on",
+            "grab_early" if grab_first else "signal",
+            "switch impedance control on",
+        ),
         _state("signal", "signal", "signalled", then, "signal the person (flashlight)"),
     )
 
@@ -161,15 +168,24 @@ def robot_to_human_phases(
 
 
 def human_to_robot_phases(
-    options: SequenceOptions, *, then: tuple[Exit, ...] | None = None, from_robot: bool = False
+    options: SequenceOptions,
+    *,
+    then: tuple[Exit, ...] | None = None,
+    from_robot: bool = False,
+    impatient: bool = False,
 ) -> tuple[Phase, ...]:
     """The robot receives: approach with the gripper open, transfer with grasp check and retry, retraction.
 
     ``from_robot``: the giver is another robot, whose signal (``peer_signalled``) says the object is
-    offered; the receiver waits for it after signalling its own readiness.
+    offered; the receiver waits for it after signalling its own readiness. ``impatient`` (with
+    ``from_robot``, a scripted failure): the receiver first closes its gripper as soon as impedance
+    control is on, before anything is offered, so that its grasp check fails and it retries.
     """
     waiting = (
         _state("wait_for_giver", None, "peer_signalled", "wait_for_object", "wait for the giving robot's signal"),
+    )
+    grabbing = (
+        _state("grab_early", "close_gripper", "gripper_closed", "check_grasp", "close before the object is offered"),
     )
     approach = Phase(
         "approach",
@@ -188,8 +204,9 @@ def human_to_robot_phases(
     transfer = Phase(
         "transfer",
         (
-            *_activate_and_signal("wait_for_giver" if from_robot else "wait_for_object"),
+            *_activate_and_signal("wait_for_giver" if from_robot else "wait_for_object", grab_first=impatient),
             *(waiting if from_robot else ()),
+            *(grabbing if impatient else ()),
             State(
                 "wait_for_object",
                 (),
@@ -269,10 +286,13 @@ def robot_to_robot(options: SequenceOptions | None = None) -> SequenceSpec:
     )
 
 
-def robot_to_robot_receiver(options: SequenceOptions | None = None) -> SequenceSpec:
-    """Robot-to-robot handover, the receiving robot's machine: human-to-robot's, with its grasp check and retry."""
+def robot_to_robot_receiver(options: SequenceOptions | None = None, *, impatient: bool = False) -> SequenceSpec:
+    """Robot-to-robot handover, the receiving robot's machine: human-to-robot's, with its grasp check and retry.
+
+    ``impatient``: the scripted failure, a receiver that first closes on nothing (``human_to_robot_phases``).
+    """
     return SequenceSpec(
-        "robot-to-robot-receiver",
-        human_to_robot_phases(options or SequenceOptions(), from_robot=True),
+        "robot-to-robot-receiver" + ("-impatient" if impatient else ""),
+        human_to_robot_phases(options or SequenceOptions(), from_robot=True, impatient=impatient),
         description="the receiving robot takes the object from the giving robot, checks its grasp and pulls it away",
     )

@@ -61,6 +61,8 @@ class HandoverRun:
             the layout, targets and success criterion.
         catalog: where a declared ``sequence``'s primitives come from (a compiled one has its own).
         propulsion: a key of ``fsmcore.control.propulsion.PROPULSIONS``: ideal (the paper's) or astrobee.
+        partner_sequence: replaces the partner robot's sequence in a task with one (robot-to-robot),
+            e.g. the scripted miss ``sequences.robot_to_robot_receiver(impatient=True)``.
     """
 
     task: str = "robot-to-human"
@@ -77,6 +79,7 @@ class HandoverRun:
     sequence: SequenceSpec | CompiledSequence | None = None
     catalog: Catalog = CATALOG
     propulsion: str = "ideal"
+    partner_sequence: SequenceSpec | None = None
 
     def __post_init__(self) -> None:
         self.impedance()  # refuses, before anything runs, gains the control rate cannot hold
@@ -110,7 +113,8 @@ class HandoverRun:
         partner = TASKS[self.task].partner
         if partner is None:
             return ()
-        return (compile_checked(partner.build(self.options), self.catalog, targets=self.targets().keys()),)
+        declaration = self.partner_sequence or partner.build(self.options)
+        return (compile_checked(declaration, self.catalog, targets=self.targets().keys()),)
 
     def partner_targets(self) -> Mapping[str, Target]:
         """The partner robot's named targets: the handover is its meeting point with the first robot."""

@@ -322,7 +322,9 @@ class MujocoWorld(EngineWorld):
         self.data = mujoco.MjData(self.model)
         model = self.model
         self._object_body = _name_id(model, mujoco.mjtObj.mjOBJ_BODY, names.OBJECT)
-        self._object_geom = _name_id(model, mujoco.mjtObj.mjOBJ_GEOM, names.OBJECT)
+        self._object_geoms = frozenset(
+            _name_id(model, mujoco.mjtObj.mjOBJ_GEOM, shape.name) for shape in self.neutral.object.shapes
+        )
         free = int(model.body_jntadr[self._object_body])
         self._object_dof = int(model.jnt_dofadr[free])
         self._pad_of_geom = {
@@ -364,10 +366,11 @@ class MujocoWorld(EngineWorld):
         touching = set()
         count = self.data.ncon
         if count:
-            obj, pad_of_geom = self._object_geom, self._pad_of_geom
+            objects, pad_of_geom = self._object_geoms, self._pad_of_geom
             for first, second in self.data.contact.geom[:count].tolist():
-                if first == obj or second == obj:
-                    pad = pad_of_geom.get(first + second - obj)
+                other = second if first in objects else first if second in objects else None
+                if other is not None:
+                    pad = pad_of_geom.get(other)
                     if pad is not None:
                         touching.add(pad)
         return frozenset(touching)

@@ -132,14 +132,36 @@ reach, less 5 mm, so an object held at the centre clears the palm.
 
 @dataclass(frozen=True)
 class ObjectSpec:
-    """The floating object handed over: a rigid bar, long axis along its local x."""
+    """The floating object handed over: a rigid box, long axis along its local x, grasped at its ends.
+
+    Without ``handle`` it is a bar grasped at its end faces. With ``handle`` it is a cargo bag: the
+    box is the bag and each end carries a handle (a bar of these half extents, centred on the end
+    face, sticking out along x) that the graspers hold.
+    """
 
     half_size: tuple[float, float, float] = (0.10, 0.0175, 0.0175)
     mass: float = 0.25
+    """The whole object's mass (kg); handles take ``HANDLE_MASS_SHARE`` of it."""
     friction: float = 1.0
+    handle: tuple[float, float, float] | None = None
 
     def __post_init__(self) -> None:
         _check_positive(self)
+
+    @property
+    def end(self) -> float:
+        """Distance from the object's centre to the outer face of each end, handle included (m)."""
+        return self.half_size[0] + (2.0 * self.handle[0] if self.handle is not None else 0.0)
+
+    @property
+    def extent(self) -> tuple[float, float, float]:
+        """Half extents of the box that bounds the whole object, handles included (m)."""
+        return (self.end, self.half_size[1], self.half_size[2])
+
+    @property
+    def grip_half_width(self) -> float:
+        """Half the width (local y) of what a grasper closes on: the handle, or the bar itself (m)."""
+        return (self.handle or self.half_size)[1]
 
     @property
     def grasp_offset(self) -> float:
@@ -147,7 +169,14 @@ class ObjectSpec:
 
         A grasper holding an end at this point has its palm 5 mm clear of the face.
         """
-        return self.half_size[0] - GRASP_SITE_DEPTH + 0.005
+        return self.end - GRASP_SITE_DEPTH + 0.005
+
+
+HANDLE_MASS_SHARE = 0.05
+"""Share of a cargo bag's mass in each of its two handles (webbing and a stiffener)."""
+
+CARGO_BAG = ObjectSpec(half_size=(0.15, 0.10, 0.10), mass=3.0, friction=1.0, handle=(0.03, 0.0175, 0.0175))
+"""An ISS cargo-transfer-bag-like object: a 0.30 x 0.20 x 0.20 m bag of 3 kg with a 6 cm handle at each end."""
 
 
 @dataclass(frozen=True)
