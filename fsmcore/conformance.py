@@ -5,9 +5,9 @@ Each check builds scenes through the registry, drives them only through
 zero gravity, a wrench gives the acceleration the engine's own mass matrix
 predicts, the Jacobian and bias forces agree with the engine's motion, the
 aperture is read from the finger joints, grasps hold and release with the
-object's momentum, the person's arm is force-limited, impedance control settles
-at ``f / k_D``, the same commands give the same trajectory, and a blow-up is
-reported.
+object's momentum, a partner robot takes the object from the first, the
+person's arm is force-limited, impedance control settles at ``f / k_D``, the
+same commands give the same trajectory, and a blow-up is reported.
 
 A backend author runs ``handover check-backend NAME`` (or ``run_conformance``
 from their own tests); a failing check is reported by name with what was
@@ -32,7 +32,7 @@ from fsmcore.control.impedance import (
 from fsmcore.control.robot import Robot
 from fsmcore.engine.interfaces import HandCommand, Holder, World
 from fsmcore.engine.registry import make_world
-from fsmcore.engine.scene import HAND_REST, Layout, SceneSpec, object_in_hand
+from fsmcore.engine.scene import HAND_REST, Layout, SceneSpec, facing, object_in_hand
 from fsmcore.errors import HandoverError
 from fsmcore.geometry import Pose
 
@@ -341,6 +341,43 @@ def instability_is_reported(build: Build) -> None:
     require(world.instability() is not None, "a 1e12 N push went unreported")
 
 
+def _partner_facing_the_gripper(spec: SceneSpec) -> Layout:
+    """The object in the first robot's open fingers, its far end between a partner robot's, facing the first."""
+    held = _object_in_gripper(spec)
+    far = held.object.position + np.array([spec.object.grasp_offset, 0.0, 0.0])
+    partner = Pose.of(far + np.array([spec.robot.ee_offset[0], 0.0, 0.0]), facing(np.pi))
+    return Layout(object=held.object, partners=(partner,))
+
+
+def partner_robot_takes_the_object(build: Build) -> None:
+    """A second free flyer's gripper grips the object's far end, and holds it alone once the first lets go."""
+    world = build(_partner_facing_the_gripper(SceneSpec()))
+    require(len(world.partners) == 1, f"the scene has {len(world.partners)} partner robots, want 1")
+    partner = world.partners[0]
+    world.gripper.open()
+    partner.gripper.open()
+    _ticks(world, 90)
+    require(partner.gripper.object_detected(), "the partner's palm sensor does not see the object's far end")
+    world.gripper.close()
+    partner.gripper.close()
+    _ticks(world, 90)
+    both = world.holding()
+    require(both == {"robot", partner.name}, f"both grippers closed, the object is held by {sorted(both)}")
+    world.gripper.open()
+    _ticks(world, 90)
+    alone = world.holding()
+    require(alone == {partner.name}, f"the first robot opened, the object is held by {sorted(alone)}")
+    require(world.holder() is Holder.ROBOT, f"the holder reads {world.holder().value}, want robot")
+    partner.robot.apply_base_wrench(np.array([0.8, 0.0, 0.0]), np.zeros(3))
+    _ticks(world, 60)
+    apart = float(np.linalg.norm(world.object_pose().position - partner.robot.ee_pose().position))
+    require(partner.robot.base_twist().speed > 0.05, "the push did not move the partner robot")
+    require(world.robot.base_twist().speed < 0.01, "pushing the partner moved the first robot")
+    # A held object's centre stays its grasp offset from the grasper's end-effector (1 cm allowed).
+    reach = world.spec.object.grasp_offset + 0.01
+    require(apart < reach, f"the object did not fly with the partner ({apart:.3f} m from its gripper)")
+
+
 def layout_is_respected(build: Build) -> None:
     """The object starts where the layout puts it."""
     world = build(Layout(object=Pose.of((0.6, 0.2, -0.1))))
@@ -368,6 +405,7 @@ CHECKS: dict[str, Callable[[Build], None]] = {
         same_commands_same_trajectory,
         instability_is_reported,
         layout_is_respected,
+        partner_robot_takes_the_object,
     )
 }
 """Every check by name, in the order they are run."""

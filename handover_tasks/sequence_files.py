@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 
+from fsmcore.engine.scene import partner_name
 from fsmcore.machine.compiler import CompiledSequence
 from fsmcore.machine.declaration import SequenceSpec
 from fsmcore.machine.files import SequenceDocument, dumps, read_file
@@ -96,6 +97,24 @@ HEADER = (
     "# {task}: the shipped sequence, exported by 'handover export --task {task}'.\n"
     "# Copy it to start a sequence of your own; docs/declaring.md describes every key.\n"
 )
+PARTNER_HEADER = (
+    "# {task}: the shipped sequence of the partner robot {robot}, exported by 'handover export --all'.\n"
+    "# It names no task: it runs beside the first robot's machine (HandoverRun.partner_sequence,\n"
+    "# docs/robot_to_robot.md); docs/declaring.md describes every key.\n"
+)
+
+
+def export_partner(task: str, options: SequenceOptions | None = None) -> str | None:
+    """The shipped sequence of ``task``'s partner robot in the file format, or None for a task without one.
+
+    The file names no task: run as ``--sequence`` it would replace the first robot's machine. It is
+    there to read, copy and change, and to give ``HandoverRun.partner_sequence`` (``load(...).sequence``).
+    """
+    partner = TASKS[task].partner
+    if partner is None:
+        return None
+    header = PARTNER_HEADER.format(task=task, robot=partner_name(0))
+    return dumps(SequenceDocument(partner.build(options or SequenceOptions())), header, RunSettingsKeys(RunSettings()))
 
 
 def export(task: str, options: SequenceOptions | None = None) -> str:

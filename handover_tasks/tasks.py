@@ -16,12 +16,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from fsmcore.engine.interfaces import World
-from fsmcore.engine.scene import HAND_REST, OBJECT_START, Layout, ObjectSpec, facing, object_in_hand
+from fsmcore.engine.scene import HAND_REST, OBJECT_START, Layout, ObjectSpec, facing, object_in_hand, partner_name
 from fsmcore.episode.runner import Verdict
 from fsmcore.episode.trace import Trace
 from fsmcore.geometry import Pose
 from fsmcore.machine.context import Episode, Target, Thresholds
-from fsmcore.machine.declaration import SequenceSpec
+from fsmcore.machine.declaration import Phase, SequenceSpec
 from handover_tasks import sequences, success
 from handover_tasks.registry import Registry
 
@@ -94,6 +94,25 @@ class Task:
     judge: Callable[[Pose, Thresholds], Callable[[World, Trace], Verdict]]
     default_participant: str
     partner: PartnerRole | None = None
+
+    def drawn(self, options: sequences.SequenceOptions) -> SequenceSpec:
+        """What ``handover diagram`` draws: the sequence, or with a partner both machines side by side.
+
+        Side by side, each robot's machine is one top-level state named after the robot (``robot``,
+        ``robot2``), as the timeline prefixes the partner's states; the two run at once, each from its
+        own first state, so the drawing is not a sequence to run.
+        """
+        sequence = self.build(options)
+        if self.partner is None:
+            return sequence
+        partner = self.partner.build(options)
+        machines = (("robot", sequence), (partner_name(0), partner))
+        return SequenceSpec(
+            sequence.name,
+            tuple(Phase(robot, machine.phases, machine.description) for robot, machine in machines),
+            sequence.terminals,
+            f"{sequence.description}; beside it, {partner.description}",
+        )
 
     def layout(self, obj: ObjectSpec) -> Layout:
         """Where robot, object and hand start (and the partner robot, if the task has one)."""

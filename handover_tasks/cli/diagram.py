@@ -37,8 +37,8 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
 
 
 def task_sequence(task: str) -> CompiledSequence:
-    """A shipped task's sequence with its default options."""
-    return CompiledSequence(TASKS[task].build(SequenceOptions()))
+    """A shipped task's sequence with its default options (with a partner robot, both machines side by side)."""
+    return CompiledSequence(TASKS[task].drawn(SequenceOptions()))
 
 
 def write_all(folder: Path) -> list[Path]:

@@ -1,6 +1,7 @@
 """``handover export``: a shipped task's sequence as a sequence file, to read, copy and change.
 
-``handover export --all DIR`` writes every shipped task; the project's
+``handover export --all DIR`` writes every shipped task (and a partner robot's sequence, as
+``TASK.ROBOT.yaml``); the project's
 ``sequences/`` folder is made this way, and a test fails when it is stale.
 """
 
@@ -10,8 +11,9 @@ import argparse
 from pathlib import Path
 
 from fsmcore.checks import require_one_of
+from fsmcore.engine.scene import partner_name
 from handover_tasks.cli.common import deliver, report_written, task_or_all, write_files
-from handover_tasks.sequence_files import export
+from handover_tasks.sequence_files import export, export_partner
 from handover_tasks.tasks import TASKS
 
 
@@ -26,8 +28,13 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
 
 
 def write_all(folder: Path) -> list[Path]:
-    """Write ``TASK.yaml`` for every shipped task; return the paths."""
-    return write_files(folder, ((f"{task}.yaml", export(task).encode("utf-8")) for task in TASKS))
+    """Write ``TASK.yaml`` for every shipped task, and ``TASK.ROBOT.yaml`` for a partner robot's; return the paths."""
+    files = [(f"{task}.yaml", export(task).encode("utf-8")) for task in TASKS]
+    for task in TASKS:
+        partner = export_partner(task)
+        if partner is not None:
+            files.append((f"{task}.{partner_name(0)}.yaml", partner.encode("utf-8")))
+    return write_files(folder, files)
 
 
 def handle(arguments: argparse.Namespace) -> int:

@@ -7,6 +7,7 @@ import argparse
 from fsmcore.engine.registry import registered_backends
 from handover_tasks.behaviors import BEHAVIORS
 from handover_tasks.cli.common import EXIT_SUCCESS
+from handover_tasks.objects import OBJECTS
 from handover_tasks.participants import PARTICIPANTS
 from handover_tasks.tasks import TASKS
 
@@ -28,6 +29,7 @@ def sections() -> dict[str, dict[str, str]]:
         },
         "backends": {name: entry.description for name, entry in registered_backends().items()},
         "behaviors": {entry.name: entry.description for entry in BEHAVIORS.entries()},
+        "objects": {entry.name: entry.description for entry in OBJECTS.entries()},
         "participants": {
             **{entry.name: entry.description for entry in PARTICIPANTS.entries()},
             "replay:FILE": "replays a hand recording (every run writes one: OUT/hand.csv; docs/person.md)",

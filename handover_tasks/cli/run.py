@@ -17,6 +17,7 @@ from fsmcore.checks import require_one_of
 from fsmcore.control.propulsion import PROPULSIONS
 from fsmcore.engine.interfaces import LatchChange
 from fsmcore.engine.registry import registered_backends
+from fsmcore.engine.scene import SceneSpec
 from fsmcore.episode.runner import EpisodeResult
 from fsmcore.episode.trace import Trace
 from fsmcore.machine.context import Thresholds
@@ -32,6 +33,7 @@ from handover_tasks.cli.common import (
     nonnegative_int,
     positive_float,
 )
+from handover_tasks.objects import DEFAULT_OBJECT, OBJECTS
 from handover_tasks.participants import make_hand_source
 from handover_tasks.run_settings import RunSettings
 from handover_tasks.sequence_files import load
@@ -98,6 +100,7 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     parser.add_argument(
         "--propulsion", default="ideal", help="ideal (default: the paper's, unlimited) or astrobee (its nozzles)"
     )
+    parser.add_argument("--object", default=DEFAULT_OBJECT, help=listed(OBJECTS, DEFAULT_OBJECT))
     viewing.add_arguments(parser)
     foxglove_options.add_arguments(parser)
     parser.add_argument("--quiet", action="store_true", help="print only the outcome line")
@@ -143,6 +146,7 @@ def run_choices(arguments: argparse.Namespace) -> HandoverRun:
         damping_ratio=arguments.damping_ratio or settings.damping_ratio,
         sequence=loaded.compiled if loaded else None,
         propulsion=require_one_of("propulsion", arguments.propulsion, PROPULSIONS),
+        scene=SceneSpec(object=OBJECTS[require_one_of("object", arguments.object, OBJECTS)]),
     )
 
 

@@ -1,0 +1,77 @@
+# robot-to-robot: the shipped sequence, exported by 'handover export --task robot-to-robot'.
+# Copy it to start a sequence of your own; docs/declaring.md describes every key.
+sequence: robot-to-robot
+description: the giving robot fetches the object and hands it to the receiving robot
+task: robot-to-robot
+phases:
+  - phase: approach
+    description: approach
+    children:
+      - state: open_gripper
+        description: open the gripper
+        actions: [open_gripper]
+        exits:
+          - {guard: gripper_open, target: move_to_object}
+      - state: move_to_object
+        description: move to the object
+        actions:
+          - move_to: {target: object}
+        exits:
+          - {guard: arrived, target: grasp_object}
+        timeout: {seconds: 60.0, target: aborted}
+      - state: grasp_object
+        description: grasp the object
+        actions: [close_gripper]
+        exits:
+          - {guard: grasp_held, target: move_to_handover}
+          - guard: closed_empty
+            target: aborted
+            emit: [grasp_missed]
+      - state: move_to_handover
+        description: move to the handover location
+        actions:
+          - move_to: {target: handover}
+        exits:
+          - {guard: arrived, target: transfer}
+        timeout: {seconds: 60.0, target: aborted}
+  - phase: transfer
+    description: transfer
+    children:
+      - state: activate_ic
+        description: switch impedance control on
+        actions: [impedance_on]
+        exits:
+          - {guard: ic_on, target: signal}
+      - state: signal
+        description: signal the person (flashlight)
+        actions: [signal]
+        exits:
+          - {guard: signalled, target: wait_for_receiver}
+      - state: wait_for_receiver
+        description: 'wait for the receiver: end-effector speed above alpha while gripping, or its grasp
+          confirmed'
+        exits:
+          - {guard: receiver_pulling, target: release}
+          - {guard: peer_grasp_confirmed, target: release}
+        timeout: {seconds: 20.0, target: retraction}
+      - state: release
+        description: open the gripper (release)
+        actions: [release]
+        exits:
+          - {guard: gripper_open, target: retraction}
+  - phase: retraction
+    description: retraction
+    children:
+      - state: deactivate_ic
+        description: switch impedance control off
+        actions: [impedance_off, signal_off]
+        exits:
+          - {guard: ic_off, target: move_away}
+      - state: move_away
+        description: move away
+        actions:
+          - move_to: {target: retreat}
+        exits:
+          - {guard: arrived, target: done}
+        timeout: {seconds: 60.0, target: aborted}
+terminals: {done: finished, aborted: aborted}

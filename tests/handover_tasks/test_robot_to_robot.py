@@ -1,0 +1,124 @@
+"""Robot-to-robot handover on the real engines: the receiving robot ends holding the object alone.
+
+Who holds the object comes from the contacts of the physics (``World.holding``); both robots'
+states are in the one timeline, the partner's prefixed by its name.
+"""
+
+from __future__ import annotations
+
+import csv
+import functools
+import json
+from pathlib import Path
+
+import pytest
+
+from fsmcore.engine.interfaces import Holder
+from fsmcore.engine.scene import CARGO_BAG, SceneSpec
+from fsmcore.episode.runner import EpisodeResult, Outcome
+from fsmcore.machine.events import Event
+from handover_tasks.cli import main
+from handover_tasks.sequences import robot_to_robot_receiver
+from handover_tasks.session import HandoverRun, run_handover
+from handover_tasks.success import MOVED_AWAY
+from handover_tasks.sweeps import dataset
+from tests.engines import BACKENDS
+
+TASK = "robot-to-robot"
+RECEIVER = "robot2"
+
+
+@functools.cache
+def handover(backend: str, variant: str = "") -> EpisodeResult:
+    """One robot-to-robot episode: the default, with the cargo bag (``bag``) or with the scripted miss (``miss``)."""
+    scene = SceneSpec(object=CARGO_BAG) if variant == "bag" else SceneSpec()
+    partner = robot_to_robot_receiver(impatient=True) if variant == "miss" else None
+    return run_handover(HandoverRun(task=TASK, backend=backend, scene=scene, partner_sequence=partner))
+
+
+def paths(result: EpisodeResult) -> list[str]:
+    return [entry.path for entry in result.trace.timeline]
+
+
+@pytest.mark.parametrize("variant", ["", "bag", "miss"])
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_the_receiving_robot_ends_holding_the_object_alone(backend: str, variant: str) -> None:
+    result = handover(backend, variant)
+    assert result.outcome is Outcome.SUCCESS, result.reason
+    assert result.extra["object_held_by"] == [RECEIVER]
+    assert result.holder_at_end is Holder.ROBOT
+    # Both robots' machines ran to their end, in one timeline.
+    assert paths(result)[-1] in {"done", f"{RECEIVER}.done"}
+    assert {"done", f"{RECEIVER}.done"} <= set(paths(result))
+    crew = result.crew
+    assert crew is not None
+    holds = crew.column(f"{RECEIVER}_holds")
+    assert holds[-1] == 1.0
+    assert holds[0] == 0.0
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_the_giver_releases_only_after_the_receiver_confirmed_its_grasp(backend: str) -> None:
+    result = handover(backend)
+    events = result.trace.events
+    confirmed = next(entry.t for entry in events if entry.event == f"{RECEIVER}.{Event.GRASP_OK}")
+    released = next(entry.t for entry in events if entry.event == Event.RELEASE)
+    assert confirmed <= released
+    signalled = next(entry.t for entry in events if entry.event == Event.SIGNAL)
+    closed = [entry.t for entry in events if entry.event == f"{RECEIVER}.{Event.GRIPPER_CLOSE}"]
+    assert closed
+    assert closed[-1] > signalled
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_the_scripted_miss_closes_on_nothing_and_retries(backend: str) -> None:
+    result = handover(backend, "miss")
+    names = result.trace.event_names()
+    assert names.count(f"{RECEIVER}.{Event.GRASP_FAILED}") == 1
+    assert names.count(f"{RECEIVER}.{Event.RETRY}") == 1
+    assert names.count(f"{RECEIVER}.{Event.GRASP_OK}") == 1
+    assert result.retries == 1
+    timeline = paths(result)
+    assert timeline.index(f"{RECEIVER}.transfer.reopen_gripper") < timeline.index(f"{RECEIVER}.transfer.wait_for_giver")
+    # The miss was physical: the aperture of the first closing read near zero.
+    crew = result.crew
+    assert crew is not None
+    assert min(crew.column(f"{RECEIVER}_gripper_aperture")) < 0.05
+
+
+def test_the_robots_moved_apart_and_the_bag_is_heavier() -> None:
+    result = handover("mujoco", "bag")
+    crew = result.crew
+    assert crew is not None
+    giver_x = result.trace.column("ee_x")
+    receiver_x = crew.column(f"{RECEIVER}_ee_x")
+    gap_at_end = receiver_x[-1] - giver_x[-1]
+    assert gap_at_end >= 2 * MOVED_AWAY + 2 * CARGO_BAG.grasp_offset - 0.02
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_handover_run_robot_to_robot_exits_0_and_names_the_holder(
+    backend: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "run"
+    assert main(["run", "--task", TASK, "--backend", backend, "--object", "cargo-bag", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "robot2.transfer" in printed
+    assert "\n    0.000  approach " in printed
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["success"]
+    assert summary["object_held_by"] == [RECEIVER]
+    with (out / "partners.csv").open() as handle:
+        header = next(csv.reader(handle))
+    assert header[:2] == ["t", f"{RECEIVER}_gripper_aperture"]
+
+
+def test_a_sweep_over_robot_to_robot_runs_it(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    spec = tmp_path / "r2r.yaml"
+    spec.write_text("episodes: [{task: robot-to-robot, object: cargo-bag}]\n")
+    out = tmp_path / "out"
+    assert main(["sweep", str(spec), "--out", str(out), "--workers", "1", "--keep-runs"]) == 0
+    (row,) = dataset.read(out).to_pylist()
+    assert row["success"], row
+    assert (out / "runs" / row["key"] / "partners.csv").exists()
+    capsys.readouterr()
