@@ -21,6 +21,7 @@ from fsmcore.engine.scene import SceneSpec
 from fsmcore.episode.runner import EpisodeResult
 from fsmcore.episode.trace import Trace
 from fsmcore.machine.context import Thresholds
+from fsmcore.machine.declaration import SEPARATOR
 from fsmcore.machine.diagrams import GraphvizNotInstalledError, LiveDiagram
 from handover_tasks.behaviors import BEHAVIORS
 from handover_tasks.cli import foxglove_options, viewing
@@ -158,15 +159,30 @@ def _live_diagram(run: HandoverRun, path: Path) -> LiveDiagram:
 
 
 def format_timeline(trace: Trace) -> list[str]:
-    """One line per state entered: time, phase, state and the events that happened in it."""
+    """One line per state entered: time, phase, state and the events that happened in it.
+
+    With partner robots, a partner's states and events carry its name as a prefix; each line shows
+    the events of its own robot until that robot enters its next state (grip changes are the first
+    robot's lines').
+    """
     lines = [f"{'t (s)':>9}  {'phase':<22} {'state':<20} events"]
     entries = trace.timeline
+    robots = {event.event.rpartition(SEPARATOR)[0] for event in trace.events} - {""}
+
+    def robot_of(path: str) -> str:
+        first = path.partition(SEPARATOR)[0]
+        return first if first in robots else ""
+
     for index, entry in enumerate(entries):
-        end = entries[index + 1].t if index + 1 < len(entries) else float("inf")
+        robot = robot_of(entry.path)
+        later = (other.t for other in entries[index + 1 :] if robot_of(other.path) == robot)
+        end = next(later, float("inf"))
         events = [
-            f"{event.event}({event.detail})" if event.event in DETAILED and event.detail else event.event
+            f"{event.event}({event.detail})"
+            if event.event.rpartition(SEPARATOR)[2] in DETAILED and event.detail
+            else event.event
             for event in trace.events
-            if entry.t <= event.t < end
+            if entry.t <= event.t < end and event.event.rpartition(SEPARATOR)[0] == robot
         ]
         lines.append(f"{entry.t:9.3f}  {entry.phase or '-':<22} {entry.state:<20} {' '.join(events)}")
     return lines

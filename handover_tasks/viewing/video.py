@@ -76,7 +76,7 @@ class VideoRecorder:
         fps: frames per second of the animation.
         speed: simulated seconds per second of animation (2 plays the episode twice as fast).
         size: width and height of each frame (pixels).
-        camera: where the frames are seen from (default: ``scene_camera``).
+        camera: where the frames are seen from (default: ``scene_camera`` of the world's robots).
     """
 
     def __init__(
@@ -95,7 +95,7 @@ class VideoRecorder:
         self.fps = fps
         self.interval = speed / fps
         self.size = size
-        self.camera = camera or scene_camera()
+        self.camera = camera
         self.frames: list[Image.Image] = []
         self._renderer: FrameRenderer | None = None
         self._next = 0.0
@@ -110,13 +110,19 @@ class VideoRecorder:
     def on_tick(self, episode: Episode) -> None:
         """Render a frame when one is due: at the animation's rate, or at a state's entry for a strip."""
         if self._renderer is None:
-            self._renderer = frame_renderer(episode.world, *self.size, self.camera)
-        entered = episode.state != self._state
-        self._state = episode.state
+            self._renderer = frame_renderer(
+                episode.world, *self.size, self.camera or scene_camera(len(episode.world.partners))
+            )
+        # The last state entered by any robot's machine: a partner robot's too (``World.partners``).
+        state = episode.log.timeline[-1].path if episode.log.timeline else episode.state
+        entered = state != self._state
+        self._state = state
         if not (entered if self.strip else episode.now + 1e-9 >= self._next):
             return
-        signal = "  ·  flashlight on" if episode.robot.plant.signal_level() > 0.0 else ""
-        text = f"t = {episode.now:6.2f} s   {episode.state}{signal}"
+        world = episode.world
+        robots = (world.robot, *(partner.robot for partner in world.partners))
+        signal = "  ·  flashlight on" if any(robot.signal_level() > 0.0 for robot in robots) else ""
+        text = f"t = {episode.now:6.2f} s   {state}{signal}"
         self.frames.append(_caption(self._renderer.render(), text, self._font))
         self._next += self.interval
 

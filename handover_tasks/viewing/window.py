@@ -22,7 +22,7 @@ class LiveWindow:
     Closing the window lets the episode run on without it.
 
     Args:
-        camera: where the view starts from (default: ``scene_camera``); the person can turn it.
+        camera: where the view starts from (default: ``scene_camera`` of the world's robots); the person can turn it.
         realtime: pace the episode to the wall clock.
         clock: wall clock (s), replaceable in tests.
         sleep: sleeps (s), replaceable in tests.
@@ -36,7 +36,7 @@ class LiveWindow:
         clock: Callable[[], float] = time.monotonic,
         sleep: Callable[[float], None] = time.sleep,
     ) -> None:
-        self.camera = camera or scene_camera()
+        self.camera = camera
         self.realtime = realtime
         self._clock = clock
         self._sleep = sleep
@@ -53,7 +53,7 @@ class LiveWindow:
         if not self._open:
             return
         if self._view is None:
-            self._view = live_view(episode.world, self.camera)
+            self._view = live_view(episode.world, self.camera or scene_camera(len(episode.world.partners)))
             self._started = (episode.now, self._clock())
         if not self._view.is_running():
             LOG.warning("the viewer was closed at t=%.3f s; the episode goes on without it", episode.now)
