@@ -5,7 +5,10 @@ steps (a state timeout, else the first exit whose guard holds, whose target's
 actions then run); the robot's controller applies its wrench; the trace records
 the row; each monitor checks (the first violation aborts the episode); each tick
 observer sees the episode. Between two ticks the physics advances by a whole
-number of its own steps with every command held. All times are simulated: state timeouts, the episode's
+number of its own steps with every command held. A scene with partner robots (``World.partners``)
+runs one machine per robot: each steps after the first robot's, each robot's controller after the
+first's, and the partners' series is recorded after the trace's row (``fsmcore.episode.crew``); the
+runtime monitors watch the first robot's machine. All times are simulated: state timeouts, the episode's
 time budget and the trace count ``World.time``; the wall clock only reports how
 long the run took. After every step the world's grip changes (``World.latch_events``)
 join the episode's event log. Every episode ends with a cause
