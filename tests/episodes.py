@@ -6,6 +6,7 @@ import functools
 
 from fsmcore.episode.runner import EpisodeResult
 from handover_tasks.session import HandoverRun, run_handover
+from handover_tasks.tasks import TASKS
 
 
 @functools.cache
@@ -22,3 +23,8 @@ def episode(
         task=task, behavior=behavior, participant=participant, seed=seed, backend=backend, propulsion=propulsion
     )
     return run_handover(run)
+
+
+PERSON_TASKS = tuple(name for name, task in TASKS.items() if task.partner is None)
+"""The tasks with a person in them: robot-to-robot has none (its hand stays parked), so the tests of the
+person's grip, forces and handover metrics run on these."""

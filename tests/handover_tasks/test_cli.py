@@ -71,7 +71,10 @@ def test_a_handover_that_does_not_succeed_exits_one(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     ("arguments", "message"),
     [
-        (["--task", "juggling"], "unknown task 'juggling'; valid tasks: collaborative, human-to-robot, robot-to-human"),
+        (
+            ["--task", "juggling"],
+            "unknown task 'juggling'; valid tasks: collaborative, human-to-robot, robot-to-human, robot-to-robot",
+        ),
         (["--backend", "havok"], "unknown backend 'havok'; valid backends: mujoco"),
         (["--behavior", "floppy"], "unknown behavior 'floppy'; valid behaviors: compliant, rigid"),
         (["--participant", "ghost"], "unknown participant 'ghost'; valid participants: absent, bumper, early-let-go"),

@@ -18,9 +18,8 @@ from backends.hand import slide_limits
 from fsmcore.engine.scene import HandSpec
 from fsmcore.episode.runner import EpisodeResult
 from fsmcore.episode.trace import COLUMNS
-from handover_tasks.tasks import TASKS
 from tests.engines import BACKENDS
-from tests.episodes import episode
+from tests.episodes import PERSON_TASKS, episode
 
 
 def peak_transfer_displacement(result: EpisodeResult) -> float:
@@ -51,7 +50,7 @@ def test_the_rigid_robot_gives_way_less_than_the_compliant_one_to_a_giver(
 
 @pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("behavior", ["rigid", "compliant"])
-@pytest.mark.parametrize("task", list(TASKS))
+@pytest.mark.parametrize("task", PERSON_TASKS)
 def test_the_force_on_the_hand_never_exceeds_the_persons_budget(task: str, behavior: str, backend: str) -> None:
     series = episode(task, behavior, backend=backend).trace.series
     forces = np.linalg.norm(series[:, COLUMNS.index("hand_force_x") : COLUMNS.index("hand_force_z") + 1], axis=1)

@@ -10,8 +10,7 @@ from fsmcore.episode.runner import EpisodeResult
 from fsmcore.episode.trace import COLUMNS, HOLDER_CODES, Trace
 from fsmcore.machine.events import EventLog
 from handover_tasks.metrics import HandoverMetrics, fluency, handover_metrics
-from handover_tasks.tasks import TASKS
-from tests.episodes import episode
+from tests.episodes import PERSON_TASKS, episode
 
 PERIOD = 0.1
 BOTH = HOLDER_CODES["both"]
@@ -96,7 +95,7 @@ def _metrics(result: EpisodeResult) -> list[HandoverMetrics]:
     return handover_metrics(result.trace, _period(result))
 
 
-CASES = [(task, backend) for backend in registered_backends() for task in TASKS]
+CASES = [(task, backend) for backend in registered_backends() for task in PERSON_TASKS]
 
 
 @pytest.mark.parametrize(("task", "backend"), CASES)

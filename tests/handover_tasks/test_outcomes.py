@@ -13,9 +13,8 @@ from fsmcore.machine.context import Thresholds
 from handover_tasks.cli import main
 from handover_tasks.sequences import SequenceOptions
 from handover_tasks.session import HandoverRun, run_handover
-from handover_tasks.tasks import TASKS
 from tests.engines import BACKENDS
-from tests.episodes import episode
+from tests.episodes import PERSON_TASKS, episode
 
 
 def grip_events(result: EpisodeResult, grasper: str) -> list[str]:
@@ -33,7 +32,7 @@ def test_an_object_torn_out_of_a_gripper_never_commanded_open_is_a_forced_extrac
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
-@pytest.mark.parametrize("task", list(TASKS))
+@pytest.mark.parametrize("task", PERSON_TASKS)
 def test_the_default_handovers_succeed_and_record_their_grips(task: str, backend: str) -> None:
     result = episode(task, backend=backend)
     assert (result.outcome, result.cause) == (Outcome.SUCCESS, Cause.SUCCESS), result.reason

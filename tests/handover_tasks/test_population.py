@@ -10,7 +10,7 @@ import pytest
 from fsmcore.episode.runner import Outcome
 from handover_tasks.participants import POPULATION, Timing
 from handover_tasks.session import HandoverRun, run_handover
-from handover_tasks.tasks import TASKS
+from tests.episodes import PERSON_TASKS
 
 
 def people(count: int) -> list[Timing]:
@@ -35,7 +35,7 @@ def test_people_stay_within_the_population_ranges_and_some_hesitate_and_tremble(
     assert max(person.tremor for person in drawn) > 0.0015
 
 
-@pytest.mark.parametrize("task", list(TASKS))
+@pytest.mark.parametrize("task", PERSON_TASKS)
 def test_a_person_of_the_population_completes_every_task(task: str) -> None:
     result = run_handover(HandoverRun(task=task, participant="person", seed=3))
     assert result.outcome is Outcome.SUCCESS, result.reason

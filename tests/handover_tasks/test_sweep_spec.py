@@ -106,7 +106,7 @@ def test_a_bad_spec_exits_2_with_one_line_per_problem_before_anything_runs(
     assert lines[0] == f"handover sweep: error: {spec} has 8 problems:"
     expected = [
         "1: options: unknown parameter 'wait_timeout' (did you mean 'wait-timeout'?)",
-        "3: grid: unknown task 'flying'; valid tasks: collaborative, human-to-robot, robot-to-human",
+        "3: grid: unknown task 'flying'; valid tasks: collaborative, human-to-robot, robot-to-human, robot-to-robot",
         "4: grid: argument --alpha: must be a positive finite number, got '-1'",
         "5: grid: 'beta' has no values; give a list of one or more",
         "8: episodes[0]: unknown behavior 'squishy'; valid behaviors: compliant, rigid",
