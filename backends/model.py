@@ -17,11 +17,11 @@ from __future__ import annotations
 
 import enum
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from fsmcore.engine.scene import GRASP_SITE_DEPTH, SceneSpec, facing
+from fsmcore.engine.scene import GRASP_SITE_DEPTH, HANDLE_MASS_SHARE, SceneSpec, facing, partner_name
 from fsmcore.geometry import IDENTITY_QUAT, Pose, Vector, quat_conj, quat_mul
 
 ROBOT = "robot"
@@ -32,6 +32,8 @@ EE_SITE = "ee"
 RANGE_SITE = "palm_range"
 FLASHLIGHT = "flashlight"
 OBJECT = "object"
+OBJECT_HANDLES = ("object_handle_near", "object_handle_far")
+"""A cargo bag's handles: its shapes besides the bag (``ObjectSpec.handle``)."""
 HAND = "hand"
 HAND_PALM = "hand_palm"
 HAND_SITE = "hand_grasp"
@@ -42,6 +44,7 @@ HAND_HINGES = ("hand_yaw", "hand_pitch", "hand_roll")
 ROBOT_RGBA = (0.80, 0.82, 0.85, 1.0)
 ARM_RGBA = (0.25, 0.28, 0.32, 1.0)
 OBJECT_RGBA = (0.95, 0.55, 0.10, 1.0)
+HANDLE_RGBA = (0.15, 0.35, 0.75, 1.0)
 HAND_RGBA = (0.93, 0.76, 0.62, 1.0)
 
 _CHAIN_MASS = 0.01
@@ -163,10 +166,13 @@ class Model:
         servos: the hand's arm and pads.
         fingers: the gripper's fingers.
         locked: arm joints held where they start (the paper's fixed arm).
-        grasp_links: the link that holds the object for the robot and for the person.
+        grasp_links: the link that holds the object for the robot and for the person (and each partner).
         range_reach: the palm range sensor detects what is closer than this (m).
         start: joints that start away from 0 (rad or m), by name: Astrobee's arm starts stowed. An
             engine sets them before anything else reads the state, and its locks hold them there.
+        partners: further free flyers (``Layout.partners``), each the robot's tree with every name
+            prefixed by ``prefix(partner_name(i))``; their fingers are in ``fingers``, their arm joints in
+            ``locked`` and their grippers in ``grasp_links`` under the partner's name.
     """
 
     robot: Link
@@ -178,10 +184,12 @@ class Model:
     grasp_links: dict[str, str] = field(default_factory=dict)
     range_reach: float = 0.0
     start: dict[str, float] = field(default_factory=dict)
+    partners: tuple[Link, ...] = ()
 
     def links(self) -> list[Link]:
         """Every link of the scene."""
-        return [*self.robot.walk(), *self.object.walk(), *self.hand.walk()]
+        partners = [link for partner in self.partners for link in partner.walk()]
+        return [*self.robot.walk(), *self.object.walk(), *self.hand.walk(), *partners]
 
     def link(self, name: str) -> Link:
         """The link called ``name``."""
@@ -357,8 +365,34 @@ def _robot(spec: SceneSpec) -> Link:
 
 def _object(spec: SceneSpec) -> Link:
     obj = spec.object
-    shape = Shape(OBJECT, "box", obj.half_size, rgba=OBJECT_RGBA, friction=obj.friction, mass=obj.mass)
-    return Link(OBJECT, spec.layout.object, _shape_inertial(shape), Joint("object_free", JointKind.FREE), (shape,))
+    joint = Joint("object_free", JointKind.FREE)
+    if obj.handle is None:
+        shape = Shape(OBJECT, "box", obj.half_size, rgba=OBJECT_RGBA, friction=obj.friction, mass=obj.mass)
+        return Link(OBJECT, spec.layout.object, _shape_inertial(shape), joint, (shape,))
+    handle_mass = HANDLE_MASS_SHARE * obj.mass
+    bag = Shape(OBJECT, "box", obj.half_size, rgba=OBJECT_RGBA, friction=obj.friction, mass=obj.mass - 2 * handle_mass)
+    reach = obj.half_size[0] + obj.handle[0]
+    handles = tuple(
+        Shape(name, "box", obj.handle, (side * reach, 0.0, 0.0), HANDLE_RGBA, obj.friction, handle_mass)
+        for name, side in zip(OBJECT_HANDLES, (-1.0, 1.0), strict=True)
+    )
+    shapes = (bag, *handles)
+    return Link(OBJECT, spec.layout.object, combined_inertial(shapes), joint, shapes)
+
+
+def combined_inertial(shapes: tuple[Shape, ...]) -> Inertial:
+    """The inertial of solid boxes whose centres lie on the link's x axis (a cargo bag and its handles).
+
+    Each box's own moments, moved to the common centre of mass by the parallel-axis theorem.
+    """
+    mass = sum(shape.mass for shape in shapes)
+    center = sum(shape.mass * shape.position[0] for shape in shapes) / mass
+    diagonal = np.zeros(3)
+    for shape in shapes:
+        own = _shape_inertial(replace(shape, position=(0.0, 0.0, 0.0))).diagonal
+        offset = shape.position[0] - center
+        diagonal += np.array(own) + shape.mass * offset**2 * np.array([0.0, 1.0, 1.0])
+    return Inertial(mass, _vec(diagonal), (center, 0.0, 0.0))
 
 
 def _hand(spec: SceneSpec) -> Link:
@@ -401,7 +435,34 @@ def _hand(spec: SceneSpec) -> Link:
 
 
 PAD_GRASPER = {**dict.fromkeys(FINGERS, "robot"), **dict.fromkeys(HAND_PADS, "human")}
-"""Which grasper each pad belongs to."""
+"""Which grasper each pad belongs to (in a scene without partners)."""
+
+
+def prefix(robot: str) -> str:
+    """What every name of robot ``robot``'s tree starts with: nothing for the first robot, ``NAME_`` for a partner."""
+    return "" if robot == "robot" else f"{robot}_"
+
+
+def _prefixed(link: Link, start: str) -> Link:
+    """``link``'s tree with every link, joint, shape and site name prefixed by ``start``."""
+    joint = link.joint and replace(link.joint, name=start + link.joint.name)
+    return replace(
+        link,
+        name=start + link.name,
+        joint=joint,
+        shapes=tuple(replace(shape, name=start + shape.name) for shape in link.shapes),
+        sites=tuple(replace(site, name=start + site.name) for site in link.sites),
+        children=tuple(_prefixed(child, start) for child in link.children),
+    )
+
+
+def pad_graspers(spec: SceneSpec) -> dict[str, str]:
+    """Which grasper each pad of ``spec``'s model belongs to: ``PAD_GRASPER`` and each partner's fingers."""
+    pads = dict(PAD_GRASPER)
+    for index in range(len(spec.layout.partners)):
+        name = partner_name(index)
+        pads.update(dict.fromkeys((prefix(name) + finger for finger in FINGERS), name))
+    return pads
 
 
 def hand_joint_targets(pose: Pose, rest: Pose) -> list[float]:
@@ -424,7 +485,7 @@ def attribute_text(values: object) -> str:
 
 def pad_opening_on_object(spec: SceneSpec) -> float:
     """The hand's pad joint position with the pads just touching the object (a giver's starting grip)."""
-    return spec.object.half_size[1] - 0.5 * spec.hand.closed_gap - 2e-4
+    return spec.object.grip_half_width - 0.5 * spec.hand.closed_gap - 2e-4
 
 
 def build_model(spec: SceneSpec) -> Model:
@@ -437,9 +498,17 @@ def build_model(spec: SceneSpec) -> Model:
         *(Servo(name, hand.rotation_gain, hand.rotation_damping, hand.max_torque) for name in HAND_HINGES),
         *(Servo(name, hand.pad_gain, pad_kv, hand.grip_force) for name in HAND_PADS),
     )
+    robots = ["robot", *(partner_name(index) for index in range(len(spec.layout.partners)))]
     fingers = tuple(
-        FingerDrive(name, grip.servo_gain, finger_kv, grip.grip_force, grip.finger_speed, grip.finger_travel)
+        FingerDrive(
+            prefix(robot) + name, grip.servo_gain, finger_kv, grip.grip_force, grip.finger_speed, grip.finger_travel
+        )
+        for robot in robots
         for name in FINGERS
+    )
+    partners = tuple(
+        _prefixed(replace(_robot(spec), pose=pose), prefix(partner_name(index)))
+        for index, pose in enumerate(spec.layout.partners)
     )
     return Model(
         robot=_robot(spec),
@@ -447,15 +516,20 @@ def build_model(spec: SceneSpec) -> Model:
         hand=_hand(spec),
         servos=servos,
         fingers=fingers,
-        locked=ARM_JOINTS,
-        grasp_links={"robot": GRIPPER, "human": HAND_PALM},
+        locked=tuple(prefix(robot) + joint for robot in robots for joint in ARM_JOINTS),
+        grasp_links={
+            "robot": GRIPPER,
+            "human": HAND_PALM,
+            **{robot: prefix(robot) + GRIPPER for robot in robots[1:]},
+        },
         range_reach=grip.finger_length + _PAD_CLEARANCE,
-        start=arm_start(spec),
+        start={prefix(robot) + joint: angle for robot in robots for joint, angle in arm_start(spec).items()},
+        partners=partners,
     )
 
 
 def arm_start(spec: SceneSpec) -> dict[str, float]:
-    """The arm joints' start angles (rad) that are not 0: Astrobee's arm starts stowed."""
+    """One robot's arm joints' start angles (rad) that are not 0: Astrobee's arm starts stowed."""
     perching = spec.robot.perching
     if perching is None:
         return {}

@@ -90,9 +90,16 @@ def _move(name: str, target: str, then: tuple[Exit, ...], description: str, opti
     return State(name, (call("move_to", target=target),), then, Timeout(options.move_timeout, "aborted"), description)
 
 
-def _activate_and_signal(then: str) -> tuple[State, State]:
+def _activate_and_signal(then: str, *, grab_first: bool = False) -> tuple[State, State]:
+    """Impedance control on, then the signal; ``grab_first``: impedance control on leads to ``grab_early`` instead."""
     return (
-        _state("activate_ic", "impedance_on", "ic_on", "signal", "switch impedance control on"),
+        _state(
+            "activate_ic",
+            "impedance_on",
+            "ic_on",
+            "grab_early" if grab_first else "signal",
+            "switch impedance control on",
+        ),
         _state("signal", "signal", "signalled", then, "signal the person (flashlight)"),
     )
 
@@ -133,8 +140,16 @@ def _to_handover(options: SequenceOptions) -> State:
     )
 
 
-def robot_to_human_phases(options: SequenceOptions, *, fetch: bool = True, then: str = "done") -> tuple[Phase, ...]:
-    """The robot gives: approach (fetch the object unless already holding it), transfer, retraction."""
+def robot_to_human_phases(
+    options: SequenceOptions, *, fetch: bool = True, then: str = "done", to_robot: bool = False
+) -> tuple[Phase, ...]:
+    """The robot gives: approach (fetch the object unless already holding it), transfer, retraction.
+
+    ``to_robot``: the receiver is another robot, whose grasp confirmation (``peer_grasp_confirmed``)
+    also releases the object: a robot retracting under motion control pulls no faster than a
+    rigid giver lets it.
+    """
+    handed = (Exit(call("peer_grasp_confirmed"), "release"),) if to_robot else ()
     fetching = (
         _state("open_gripper", "open_gripper", "gripper_open", "move_to_object", "open the gripper"),
         _move("move_to_object", "object", (Exit(call("arrived"), "grasp_object"),), "move to the object", options),
@@ -157,9 +172,10 @@ def robot_to_human_phases(options: SequenceOptions, *, fetch: bool = True, then:
             State(
                 "wait_for_receiver",
                 (),
-                (Exit(call(options.release_rule.guard), "release"),),
+                (Exit(call(options.release_rule.guard), "release"), *handed),
                 Timeout(options.wait_timeout, "retraction"),
-                f"wait for the receiver: {options.release_rule.summary}",
+                f"wait for the receiver: {options.release_rule.summary}"
+                + (", or its grasp confirmed" if to_robot else ""),
             ),
             _state("release", "release", "gripper_open", "retraction", "open the gripper (release)"),
         ),
@@ -168,8 +184,26 @@ def robot_to_human_phases(options: SequenceOptions, *, fetch: bool = True, then:
     return approach, transfer, _retraction((Exit(call("arrived"), then),), options)
 
 
-def human_to_robot_phases(options: SequenceOptions, *, then: tuple[Exit, ...] | None = None) -> tuple[Phase, ...]:
-    """The robot receives: approach with the gripper open, transfer with grasp check and retry, retraction."""
+def human_to_robot_phases(
+    options: SequenceOptions,
+    *,
+    then: tuple[Exit, ...] | None = None,
+    from_robot: bool = False,
+    impatient: bool = False,
+) -> tuple[Phase, ...]:
+    """The robot receives: approach with the gripper open, transfer with grasp check and retry, retraction.
+
+    ``from_robot``: the giver is another robot, whose signal (``peer_signalled``) says the object is
+    offered; the receiver waits for it after signalling its own readiness. ``impatient`` (with
+    ``from_robot``, a scripted failure): the receiver first closes its gripper as soon as impedance
+    control is on, before anything is offered, so that its grasp check fails and it retries.
+    """
+    waiting = (
+        _state("wait_for_giver", None, "peer_signalled", "wait_for_object", "wait for the giving robot's signal"),
+    )
+    grabbing = (
+        _state("grab_early", "close_gripper", "gripper_closed", "check_grasp", "close before the object is offered"),
+    )
     approach = Phase(
         "approach",
         (
@@ -188,7 +222,9 @@ def human_to_robot_phases(options: SequenceOptions, *, then: tuple[Exit, ...] | 
     transfer = Phase(
         "transfer",
         (
-            *_activate_and_signal("wait_for_object"),
+            *_activate_and_signal("wait_for_giver" if from_robot else "wait_for_object", grab_first=impatient),
+            *(waiting if from_robot else ()),
+            *(grabbing if impatient else ()),
             State(
                 "wait_for_object",
                 (),
@@ -252,4 +288,29 @@ def collaborative(options: SequenceOptions | None = None) -> SequenceSpec:
             Phase("give", robot_to_human_phases(chosen, fetch=False), "robot-to-human"),
         ),
         description="the person hands the object to the robot, and the robot hands it back",
+    )
+
+
+def robot_to_robot(options: SequenceOptions | None = None) -> SequenceSpec:
+    """Robot-to-robot handover, the giving robot's machine: fetch the object, offer it, release on the pull.
+
+    The receiving robot's pull as it retracts with the object is what the giver's release rule
+    senses, as a person's pull in robot-to-human.
+    """
+    return SequenceSpec(
+        "robot-to-robot",
+        robot_to_human_phases(options or SequenceOptions(), to_robot=True),
+        description="the giving robot fetches the object and hands it to the receiving robot",
+    )
+
+
+def robot_to_robot_receiver(options: SequenceOptions | None = None, *, impatient: bool = False) -> SequenceSpec:
+    """Robot-to-robot handover, the receiving robot's machine: human-to-robot's, with its grasp check and retry.
+
+    ``impatient``: the scripted failure, a receiver that first closes on nothing (``human_to_robot_phases``).
+    """
+    return SequenceSpec(
+        "robot-to-robot-receiver" + ("-impatient" if impatient else ""),
+        human_to_robot_phases(options or SequenceOptions(), from_robot=True, impatient=impatient),
+        description="the receiving robot takes the object from the giving robot, checks its grasp and pulls it away",
     )

@@ -23,6 +23,7 @@ from fsmcore.engine.scene import SceneSpec
 from fsmcore.episode.hand_source import HandSource
 from fsmcore.episode.runner import EpisodeResult, EpisodeRunner, Monitor, RunConfig, TickObserver
 from fsmcore.episode.summary import episode_summary
+from fsmcore.errors import ConfigError
 from fsmcore.machine.catalog import Catalog
 from fsmcore.machine.compiler import CompiledSequence
 from fsmcore.machine.context import Episode, Target, Thresholds
@@ -36,7 +37,7 @@ from handover_tasks.participants import make_hand_source
 from handover_tasks.participants.recording import samples_from_trace, write_recording
 from handover_tasks.run_folder import SUMMARY_FORMAT_VERSION
 from handover_tasks.sequences import SequenceOptions
-from handover_tasks.tasks import HANDOVER_POSE, TASKS, targets
+from handover_tasks.tasks import HANDOVER_POSE, MEETING_STANDOFF, TASKS, targets
 
 
 @dataclass(frozen=True)
@@ -64,6 +65,8 @@ class HandoverRun:
         arm: a name registered in ``ARMS``: the paper's fixed arm, or Astrobee's (deployed and stowed
             by the task's sequence, which ``options`` then asks for).
         impedance_law: a name registered in ``IMPEDANCE_LAWS``: the paper's fixed-arm law or whole-body.
+        partner_sequence: replaces the partner robot's sequence in a task with one (robot-to-robot),
+            e.g. the scripted miss ``sequences.robot_to_robot_receiver(impatient=True)``.
     """
 
     task: str = "robot-to-human"
@@ -82,6 +85,7 @@ class HandoverRun:
     propulsion: str = "ideal"
     arm: str = "paper"
     impedance_law: str = "fixed-arm"
+    partner_sequence: SequenceSpec | None = None
 
     def __post_init__(self) -> None:
         self.impedance()  # refuses, before anything runs, gains the control rate cannot hold
@@ -104,8 +108,12 @@ class HandoverRun:
         return replace(self.options, perching_arm=True) if self.perching else self.options
 
     def targets(self) -> Mapping[str, Target]:
-        """The task's named targets, for ``move_to``."""
-        return targets(HANDOVER_POSE, self.options.retreat)
+        """The task's named targets, for ``move_to``; two robots meet straight in (``MEETING_STANDOFF``)."""
+        return targets(HANDOVER_POSE, self.options.retreat, self._standoff)
+
+    @property
+    def _standoff(self) -> float | None:
+        return None if TASKS[self.task].partner is None else MEETING_STANDOFF
 
     @cached_property
     def compiled(self) -> CompiledSequence:
@@ -121,6 +129,22 @@ class HandoverRun:
             return self.sequence
         declaration = self.sequence if self.sequence is not None else TASKS[self.task].build(self.sequence_options())
         return compile_checked(declaration, self.catalog, targets=self.targets().keys())
+
+    @cached_property
+    def compiled_partners(self) -> tuple[CompiledSequence, ...]:
+        """The partner robots' sequences (the task's ``partner``), validated and compiled; none without one."""
+        partner = TASKS[self.task].partner
+        if partner is None:
+            return ()
+        declaration = self.partner_sequence or partner.build(self.options)
+        return (compile_checked(declaration, self.catalog, targets=self.targets().keys()),)
+
+    def partner_targets(self) -> Mapping[str, Target]:
+        """The partner robot's named targets: the handover is its meeting point with the first robot."""
+        partner = TASKS[self.task].partner
+        if partner is None:
+            raise ConfigError(f"task {self.task} has no partner robot")
+        return targets(partner.meeting(HANDOVER_POSE, self.scene.object), self.options.retreat, self._standoff)
 
     def impedance(self) -> ImpedanceBehavior:
         """The behavior with this run's overrides applied, stable at the run's control rate.
@@ -189,9 +213,25 @@ def run_handover(
     world = make_world(run.backend, spec)
     try:
         robot = Robot(world.robot, propulsion=PROPULSIONS[run.propulsion]())
-        episode = Episode(
-            world, robot, run.impedance(), run.thresholds, run.targets(), whole_body=IMPEDANCE_LAWS[run.impedance_law]
-        )
+        whole_body = IMPEDANCE_LAWS[run.impedance_law]
+        episode = Episode(world, robot, run.impedance(), run.thresholds, run.targets(), whole_body=whole_body)
+        partners = [
+            (
+                partner_compiled,
+                Episode(
+                    world,
+                    Robot(partner.robot, propulsion=PROPULSIONS[run.propulsion]()),
+                    run.impedance(),
+                    run.thresholds,
+                    run.partner_targets(),
+                    whole_body=whole_body,
+                    gripper=partner.gripper,
+                    log=episode.log,
+                    name=partner.name,
+                ),
+            )
+            for partner, partner_compiled in zip(world.partners, run.compiled_partners, strict=True)
+        ]
         runner = EpisodeRunner(
             world,
             compiled,
@@ -203,12 +243,16 @@ def run_handover(
             monitors=monitors,
             observers=observers,
             seed=run.seed,
+            partners=partners,
         )
         result = runner.run()
         result.extra.update(source.report())
         if run.perching:
             angles = world.robot.arm_joint_positions().tolist()
             result.extra["arm_at_end"] = dict(zip(("tilt", "pan"), angles, strict=True))
+        if partners:
+            result.extra["object_held_by"] = sorted(world.holding())
+            result.extra["partner_sequences"] = [compiled.sequence.name for compiled in run.compiled_partners]
         return result
     finally:
         world.close()
@@ -217,7 +261,10 @@ def run_handover(
 def write_outputs(run: HandoverRun, result: EpisodeResult, out: Path) -> list[Path]:
     """Write ``summary.json``, ``trace.csv`` and ``hand.csv`` into ``out`` (created if needed); return the paths.
 
-    ``summary.json`` starts with its ``format_version`` and ends with the handovers' ``metrics``.
+    A run with partner robots also writes their series, ``partners.csv`` (``fsmcore.episode.crew``).
+
+    ``summary.json`` starts with its ``format_version`` and ends with the handovers' ``metrics`` (none
+    between two robots: they measure a robot and a person).
 
     ``hand.csv`` is the hand's commanded motion as a recording (``participants.recording``):
     ``--participant replay:OUT/hand.csv`` replays the run's person.
@@ -225,10 +272,18 @@ def write_outputs(run: HandoverRun, result: EpisodeResult, out: Path) -> list[Pa
     out.mkdir(parents=True, exist_ok=True)
     summary = out / "summary.json"
     content = {"format_version": SUMMARY_FORMAT_VERSION, **episode_summary(result, run.labels())}
-    content["metrics"] = run_metrics(result.trace, 1.0 / run.config.control_rate)
+    metrics = run_metrics(result.trace, 1.0 / run.config.control_rate)
+    if result.crew is not None:
+        # The handover metrics measure a robot and a person (docs/metrics.md); two robots' are not defined yet.
+        metrics["handovers"] = []
+    content["metrics"] = metrics
     summary.write_text(json.dumps(content, indent=2) + "\n")
     series = out / "trace.csv"
     result.trace.write_csv(series)
     hand = out / "hand.csv"
     write_recording(hand, samples_from_trace(result.trace))
-    return [summary, series, hand]
+    if result.crew is None:
+        return [summary, series, hand]
+    crew = out / "partners.csv"
+    result.crew.write_csv(crew)
+    return [summary, series, hand, crew]

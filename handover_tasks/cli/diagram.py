@@ -39,6 +39,13 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     parser.set_defaults(handler=handle)
 
 
+ARM_VARIANTS: tuple[tuple[str, SequenceOptions], ...] = (
+    ("", SequenceOptions()),
+    ("-astrobee-arm", SequenceOptions(perching_arm=True)),
+)
+"""The shipped sequences ``--all`` writes: each task for the paper's arm, then for Astrobee's (file suffix, options)."""
+
+
 def add_arm_argument(parser: argparse.ArgumentParser) -> None:
     """``--arm``: the shipped sequence for the paper's arm (default) or for Astrobee's, which deploys and stows."""
     parser.add_argument("--arm", default="paper", help="paper (default) or astrobee: the sequence for that arm")
@@ -54,15 +61,15 @@ def arm_options(arguments: argparse.Namespace) -> SequenceOptions:
 
 
 def task_sequence(task: str, options: SequenceOptions | None = None) -> CompiledSequence:
-    """A shipped task's sequence with ``options`` (default: the default options)."""
-    return CompiledSequence(TASKS[task].build(options or SequenceOptions()))
+    """A shipped task's sequence with ``options`` (default: the defaults); with a partner, both side by side."""
+    return CompiledSequence(TASKS[task].drawn(options or SequenceOptions()))
 
 
 def write_all(folder: Path) -> list[Path]:
     """Write ``TASK.mmd`` and ``TASK.dot`` for every shipped task, then with Astrobee's arm; return the paths."""
     files: list[tuple[str, bytes]] = []
     for task in TASKS:
-        for suffix, options in (("", SequenceOptions()), ("-astrobee-arm", SequenceOptions(perching_arm=True))):
+        for suffix, options in ARM_VARIANTS:
             sequence = task_sequence(task, options)
             files.extend((f"{task}{suffix}{form.suffix}", render(sequence, form)) for form in TEXT_FORMATS)
     return write_files(folder, files)

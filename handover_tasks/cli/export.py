@@ -1,8 +1,9 @@
 """``handover export``: a shipped task's sequence as a sequence file, to read, copy and change.
 
 ``handover export --all DIR`` writes every shipped task, and each again with
-Astrobee's arm (``TASK-astrobee-arm.yaml``, what ``--arm astrobee`` runs); the
-project's ``sequences/`` folder is made this way, and a test fails when it is stale.
+Astrobee's arm (``TASK-astrobee-arm.yaml``, what ``--arm astrobee`` runs), and a
+partner robot's sequence as ``TASK.ROBOT.yaml``; the project's ``sequences/``
+folder is made this way, and a test fails when it is stale.
 """
 
 from __future__ import annotations
@@ -11,10 +12,10 @@ import argparse
 from pathlib import Path
 
 from fsmcore.checks import require_one_of
+from fsmcore.engine.scene import partner_name
 from handover_tasks.cli.common import deliver, report_written, task_or_all, write_files
-from handover_tasks.cli.diagram import add_arm_argument, arm_options
-from handover_tasks.sequence_files import export
-from handover_tasks.sequences import SequenceOptions
+from handover_tasks.cli.diagram import ARM_VARIANTS, add_arm_argument, arm_options
+from handover_tasks.sequence_files import export, export_partner
 from handover_tasks.tasks import TASKS
 
 
@@ -30,16 +31,19 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
 
 
 def write_all(folder: Path) -> list[Path]:
-    """Write ``TASK.yaml`` and ``TASK-astrobee-arm.yaml`` for every shipped task; return the paths."""
-    perching = SequenceOptions(perching_arm=True)
-    return write_files(
-        folder,
-        (
-            (f"{task}{suffix}.yaml", export(task, options).encode("utf-8"))
-            for task in TASKS
-            for suffix, options in (("", SequenceOptions()), ("-astrobee-arm", perching))
-        ),
-    )
+    """Write ``TASK.yaml``, ``TASK-astrobee-arm.yaml`` and a partner robot's ``TASK.ROBOT.yaml`` for every shipped task.
+
+    Returns:
+        The paths written.
+    """
+    files: list[tuple[str, bytes]] = []
+    for task in TASKS:
+        for suffix, options in ARM_VARIANTS:
+            files.append((f"{task}{suffix}.yaml", export(task, options).encode("utf-8")))
+            partner = export_partner(task, options)
+            if partner is not None:
+                files.append((f"{task}{suffix}.{partner_name(0)}.yaml", partner.encode("utf-8")))
+    return write_files(folder, files)
 
 
 def handle(arguments: argparse.Namespace) -> int:

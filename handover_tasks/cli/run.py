@@ -17,9 +17,11 @@ from fsmcore.checks import require_one_of
 from fsmcore.control.propulsion import PROPULSIONS
 from fsmcore.engine.interfaces import LatchChange
 from fsmcore.engine.registry import registered_backends
+from fsmcore.engine.scene import SceneSpec
 from fsmcore.episode.runner import EpisodeResult
 from fsmcore.episode.trace import Trace
 from fsmcore.machine.context import Thresholds
+from fsmcore.machine.declaration import SEPARATOR
 from fsmcore.machine.diagrams import GraphvizNotInstalledError, LiveDiagram
 from handover_tasks.arms import ARMS, IMPEDANCE_LAWS
 from handover_tasks.behaviors import BEHAVIORS
@@ -33,6 +35,7 @@ from handover_tasks.cli.common import (
     nonnegative_int,
     positive_float,
 )
+from handover_tasks.objects import DEFAULT_OBJECT, OBJECTS
 from handover_tasks.participants import make_hand_source
 from handover_tasks.run_settings import RunSettings
 from handover_tasks.sequence_files import load
@@ -103,6 +106,7 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     parser.add_argument(
         "--impedance", default=HandoverRun.impedance_law, help=listed(IMPEDANCE_LAWS, HandoverRun.impedance_law)
     )
+    parser.add_argument("--object", default=DEFAULT_OBJECT, help=listed(OBJECTS, DEFAULT_OBJECT))
     viewing.add_arguments(parser)
     foxglove_options.add_arguments(parser)
     parser.add_argument("--quiet", action="store_true", help="print only the outcome line")
@@ -150,6 +154,7 @@ def run_choices(arguments: argparse.Namespace) -> HandoverRun:
         propulsion=require_one_of("propulsion", arguments.propulsion, PROPULSIONS),
         arm=require_one_of("arm", arguments.arm, ARMS),
         impedance_law=require_one_of("impedance law", arguments.impedance, IMPEDANCE_LAWS),
+        scene=SceneSpec(object=OBJECTS[require_one_of("object", arguments.object, OBJECTS)]),
     )
 
 
@@ -161,15 +166,30 @@ def _live_diagram(run: HandoverRun, path: Path) -> LiveDiagram:
 
 
 def format_timeline(trace: Trace) -> list[str]:
-    """One line per state entered: time, phase, state and the events that happened in it."""
+    """One line per state entered: time, phase, state and the events that happened in it.
+
+    With partner robots, a partner's states and events carry its name as a prefix; each line shows
+    the events of its own robot until that robot enters its next state (grip changes are the first
+    robot's lines').
+    """
     lines = [f"{'t (s)':>9}  {'phase':<22} {'state':<20} events"]
     entries = trace.timeline
+    robots = {event.event.rpartition(SEPARATOR)[0] for event in trace.events} - {""}
+
+    def robot_of(path: str) -> str:
+        first = path.partition(SEPARATOR)[0]
+        return first if first in robots else ""
+
     for index, entry in enumerate(entries):
-        end = entries[index + 1].t if index + 1 < len(entries) else float("inf")
+        robot = robot_of(entry.path)
+        later = (other.t for other in entries[index + 1 :] if robot_of(other.path) == robot)
+        end = next(later, float("inf"))
         events = [
-            f"{event.event}({event.detail})" if event.event in DETAILED and event.detail else event.event
+            f"{event.event}({event.detail})"
+            if event.event.rpartition(SEPARATOR)[2] in DETAILED and event.detail
+            else event.event
             for event in trace.events
-            if entry.t <= event.t < end
+            if entry.t <= event.t < end and event.event.rpartition(SEPARATOR)[0] == robot
         ]
         lines.append(f"{entry.t:9.3f}  {entry.phase or '-':<22} {entry.state:<20} {' '.join(events)}")
     return lines
