@@ -25,7 +25,10 @@ from __future__ import annotations
 import datetime
 import hashlib
 import json
+import os
 import sqlite3
+import sys
+import time
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -37,6 +40,14 @@ from handover_tasks.study.schedule import PlannedRound
 
 SCHEMA_VERSION = 1
 FILE_NAME = "study.sqlite"
+COMMIT_PAUSE_VARIABLE = "HANDOVER_STUDY_TEST_COMMIT_PAUSE"
+"""Test hook, unset in real use: seconds every transaction waits, open, just before its ``COMMIT``.
+
+The kill test (``tests/handover_tasks/study/test_kills.py``) sets it to SIGKILL a session inside a
+database write reliably (a write lasts microseconds otherwise). Each pause is announced on standard
+error, ``study test hook: NAME open``, and its end, ``study test hook: NAME committed``, so the test
+knows where the session was when it killed it.
+"""
 
 _SCHEMA = """
 CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -131,6 +142,22 @@ class RoundResult:
     sim_time_s: float
 
 
+def _commit_pause() -> float:
+    """The ``COMMIT_PAUSE_VARIABLE`` test hook's seconds (0 when unset).
+
+    Raises:
+        StudyDatabaseError: the value is not a number of seconds >= 0.
+    """
+    text = os.environ.get(COMMIT_PAUSE_VARIABLE, "0")
+    try:
+        seconds = float(text)
+    except ValueError:
+        seconds = -1.0
+    if not 0.0 <= seconds < float("inf"):
+        raise StudyDatabaseError(f"{COMMIT_PAUSE_VARIABLE} must be a number of seconds >= 0, got {text!r}")
+    return seconds
+
+
 def _now() -> str:
     return datetime.datetime.now(datetime.UTC).isoformat(timespec="milliseconds")
 
@@ -147,6 +174,7 @@ class StudyDatabase:
 
     def __init__(self, path: Path) -> None:
         self.path = path
+        self._commit_pause = _commit_pause()
         self.connection = sqlite3.connect(path, isolation_level=None, timeout=30.0)
         self.connection.row_factory = sqlite3.Row
         self.connection.execute("PRAGMA journal_mode=WAL")
@@ -174,16 +202,25 @@ class StudyDatabase:
         self.close()
 
     @contextmanager
-    def transaction(self) -> Iterator[sqlite3.Cursor]:
-        """One ``BEGIN IMMEDIATE`` .. ``COMMIT``; rolled back if the block raises."""
+    def transaction(self, name: str) -> Iterator[sqlite3.Cursor]:
+        """One ``BEGIN IMMEDIATE`` .. ``COMMIT``; rolled back if the block raises.
+
+        Args:
+            name: what the transaction does, for the ``COMMIT_PAUSE_VARIABLE`` test hook's lines.
+        """
         cursor = self.connection.cursor()
         cursor.execute("BEGIN IMMEDIATE")
         try:
             yield cursor
+            if self._commit_pause:
+                print(f"study test hook: {name} open", file=sys.stderr, flush=True)
+                time.sleep(self._commit_pause)
         except BaseException:
             cursor.execute("ROLLBACK")
             raise
         cursor.execute("COMMIT")
+        if self._commit_pause:
+            print(f"study test hook: {name} committed", file=sys.stderr, flush=True)
 
     def meta(self, key: str) -> str | None:
         """A ``meta`` value."""
@@ -211,7 +248,7 @@ class StudyDatabase:
             StudyDatabaseError: the protocol differs from the one the study started with.
         """
         digest = hashlib.sha256(text.encode()).hexdigest()
-        with self.transaction() as cursor:
+        with self.transaction("bind_protocol") as cursor:
             stored = cursor.execute("SELECT value FROM meta WHERE key = 'protocol_sha256'").fetchone()
             if stored is None:
                 cursor.executemany("INSERT INTO meta VALUES (?, ?)", [("protocol", text), ("protocol_sha256", digest)])
@@ -230,7 +267,7 @@ class StudyDatabase:
 
     def enroll(self, participant_id: str, hand: str, rounds: Sequence[PlannedRound]) -> None:
         """Add the participant and their planned rounds, in one transaction."""
-        with self.transaction() as cursor:
+        with self.transaction("enroll") as cursor:
             cursor.execute("INSERT INTO participants VALUES (?, ?, ?)", (participant_id, hand, _now()))
             cursor.executemany(
                 "INSERT INTO rounds (participant_id, round, task, behavior, repetition, label, status) "
@@ -244,7 +281,7 @@ class StudyDatabase:
 
     def start_session(self, participant_id: str, hand: str, questionnaire: str, resumed: bool) -> int:
         """Open a session; a round left ``running`` by a killed session goes back to ``planned``."""
-        with self.transaction() as cursor:
+        with self.transaction("start_session") as cursor:
             cursor.execute(
                 "INSERT INTO sessions (participant_id, hand, questionnaire, resumed, started_at) "
                 "VALUES (?, ?, ?, ?, ?)",
@@ -266,7 +303,7 @@ class StudyDatabase:
 
     def end_session(self, session_id: int, participant_id: str, how: str) -> None:
         """Close a session: ``how`` says whether it completed or stopped."""
-        with self.transaction() as cursor:
+        with self.transaction("end_session") as cursor:
             cursor.execute("UPDATE sessions SET ended_at = ? WHERE session_id = ?", (_now(), session_id))
             self._log(cursor, "session_ended", how, participant_id, session_id)
 
@@ -290,7 +327,7 @@ class StudyDatabase:
 
     def begin_round(self, participant_id: str, round_index: int, session_id: int) -> None:
         """Mark the round ``running``."""
-        with self.transaction() as cursor:
+        with self.transaction("begin_round") as cursor:
             cursor.execute(
                 "UPDATE rounds SET status = 'running', session_id = ?, started_at = ? "
                 "WHERE participant_id = ? AND round = ?",
@@ -307,7 +344,7 @@ class StudyDatabase:
         answers: Mapping[str, int],
     ) -> None:
         """Store the round's result and its answers, with the log line, in one transaction."""
-        with self.transaction() as cursor:
+        with self.transaction("finish_round") as cursor:
             cursor.execute(
                 "UPDATE rounds SET status = 'done', run_dir = ?, outcome = ?, cause = ?, reason = ?, metrics = ?, "
                 "sim_time_s = ?, finished_at = ? WHERE participant_id = ? AND round = ?",
@@ -336,7 +373,7 @@ class StudyDatabase:
         Raises:
             StudyDatabaseError: no such done round, or it is already invalid.
         """
-        with self.transaction() as cursor:
+        with self.transaction("invalidate") as cursor:
             row = cursor.execute(
                 "SELECT * FROM rounds WHERE participant_id = ? AND round = ?", (participant_id, round_index)
             ).fetchone()
