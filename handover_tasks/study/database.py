@@ -158,6 +158,26 @@ def _commit_pause() -> float:
     return seconds
 
 
+def _owned(cursor: sqlite3.Cursor, participant_id: str, round_index: int, session_id: int, expected: str) -> None:
+    """Refuse (and so roll back) a round change whose UPDATE matched no row: the round was not ``expected``.
+
+    Raises:
+        StudyDatabaseError: naming the round's state.
+    """
+    if cursor.rowcount == 1:
+        return
+    row = cursor.execute(
+        "SELECT status, session_id FROM rounds WHERE participant_id = ? AND round = ?", (participant_id, round_index)
+    ).fetchone()
+    if row is None:
+        state = "not in the schedule"
+    else:
+        state = row["status"] if row["session_id"] is None else f"{row['status']} in session {row['session_id']}"
+    raise StudyDatabaseError(
+        f"round {round_index} of {participant_id} is {state}, not {expected}; session {session_id} stores nothing of it"
+    )
+
+
 def _now() -> str:
     return datetime.datetime.now(datetime.UTC).isoformat(timespec="milliseconds")
 
@@ -326,13 +346,18 @@ class StudyDatabase:
         return int(self.connection.execute(query, (participant_id,)).fetchone()[0])
 
     def begin_round(self, participant_id: str, round_index: int, session_id: int) -> None:
-        """Mark the round ``running``."""
+        """Mark a planned round ``running`` in the session.
+
+        Raises:
+            StudyDatabaseError: the round is not planned (another session took it, or it is done).
+        """
         with self.transaction("begin_round") as cursor:
             cursor.execute(
                 "UPDATE rounds SET status = 'running', session_id = ?, started_at = ? "
-                "WHERE participant_id = ? AND round = ?",
+                "WHERE participant_id = ? AND round = ? AND status = 'planned'",
                 (session_id, _now(), participant_id, round_index),
             )
+            _owned(cursor, participant_id, round_index, session_id, "planned")
             self._log(cursor, "round_started", "", participant_id, session_id, round_index)
 
     def finish_round(
@@ -343,11 +368,19 @@ class StudyDatabase:
         result: RoundResult,
         answers: Mapping[str, int],
     ) -> None:
-        """Store the round's result and its answers, with the log line, in one transaction."""
+        """Store the round's result and its answers, with the log line, in one transaction.
+
+        Only the session that began the round finishes it, once: a round that session no longer
+        holds (finished, or taken over by another session) stores nothing.
+
+        Raises:
+            StudyDatabaseError: the round is not ``running`` in ``session_id``.
+        """
         with self.transaction("finish_round") as cursor:
             cursor.execute(
                 "UPDATE rounds SET status = 'done', run_dir = ?, outcome = ?, cause = ?, reason = ?, metrics = ?, "
-                "sim_time_s = ?, finished_at = ? WHERE participant_id = ? AND round = ?",
+                "sim_time_s = ?, finished_at = ? "
+                "WHERE participant_id = ? AND round = ? AND status = 'running' AND session_id = ?",
                 (
                     result.run_dir,
                     result.outcome,
@@ -358,8 +391,10 @@ class StudyDatabase:
                     _now(),
                     participant_id,
                     round_index,
+                    session_id,
                 ),
             )
+            _owned(cursor, participant_id, round_index, session_id, f"running in session {session_id}")
             cursor.executemany(
                 "INSERT INTO answers VALUES (?, ?, ?, ?)",
                 [(participant_id, round_index, item, value) for item, value in answers.items()],

@@ -23,13 +23,14 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from fsmcore.episode.runner import RunConfig
+from fsmcore.episode.runner import EpisodeResult, RunConfig
 from fsmcore.errors import HandoverError
 from fsmcore.machine import Episode, Exit, Phase, SequenceSpec, State, Terminal, Thresholds, call
 from handover_tasks.participants import is_live, make_hand_source
 from handover_tasks.sequences import ReleaseRule, SequenceOptions
 from handover_tasks.session import HandoverRun, run_handover, write_outputs
 from handover_tasks.study.database import RoundResult, StudyDatabase, StudyDatabaseError, open_study
+from handover_tasks.study.lock import session_lock
 from handover_tasks.study.protocol import Protocol
 from handover_tasks.study.questionnaire import Progress, Questionnaire
 from handover_tasks.study.schedule import schedule
@@ -186,6 +187,20 @@ def _enroll_or_resume(database: StudyDatabase, settings: SessionSettings) -> Non
         )
 
 
+def _write_run(run: HandoverRun, result: EpisodeResult, folder: Path) -> None:
+    """Write the run's files under a temporary name, then rename it into ``folder`` (replacing a stale one).
+
+    A session killed while writing leaves only ``.NAME.partial``, removed by the next write, never a
+    ``folder`` that looks finished with a table cut short.
+    """
+    written = folder.with_name(f".{folder.name}.partial")
+    for stale in (written, folder):
+        if stale.exists():
+            shutil.rmtree(stale)
+    write_outputs(run, result, written)
+    written.rename(folder)
+
+
 def _practice(settings: SessionSettings, folder: Path) -> None:
     seconds = settings.practice_seconds
     settings.say(f"practice: {seconds:.0f} s of free play with the hand; the robot holds station")
@@ -194,7 +209,7 @@ def _practice(settings: SessionSettings, folder: Path) -> None:
         base, sequence=practice_sequence(seconds), config=RunConfig(base.config.control_rate, seconds + 30.0)
     )
     result = run_handover(run, make_hand_source(run.participant_name), [_Countdown(seconds, settings.say)])
-    write_outputs(run, result, folder / "practice")
+    _write_run(run, result, folder / "practice")
     settings.say("practice: over")
 
 
@@ -213,15 +228,10 @@ def _round_result(run_dir: Path, study_dir: Path) -> RoundResult:
 
 
 def _run_round(settings: SessionSettings, task: str, behavior: str, folder: Path) -> RoundResult:
-    """Run the episode and write its folder under a temporary name, then move it into place."""
+    """Run the episode and write its folder (``_write_run``)."""
     run = round_run(settings.protocol, task, behavior, settings.hand)
     result = run_handover(run, make_hand_source(run.participant_name))
-    written = folder.with_name(f".{folder.name}.partial")
-    for stale in (written, folder):
-        if stale.exists():
-            shutil.rmtree(stale)
-    write_outputs(run, result, written)
-    written.rename(folder)
+    _write_run(run, result, folder)
     return _round_result(folder, settings.study_dir)
 
 
@@ -230,7 +240,8 @@ def run_session(settings: SessionSettings) -> int:
 
     Raises:
         StudyDatabaseError: the participant is known and ``resume`` is off, or unknown and it is on;
-            or the study's protocol changed.
+            or the study's protocol changed; or (``SessionRunningError``) the participant has a
+            session alive in another process.
         QuestionnaireClosedError: the answers ended; the round is not stored and runs again on resume.
     """
     protocol, pid, asks = settings.protocol, settings.participant_id, settings.questionnaire
@@ -240,11 +251,11 @@ def run_session(settings: SessionSettings) -> int:
         if asks is not None:
             asks.report(progress)
 
-    with open_study(settings.study_dir) as database:
+    folder = settings.study_dir / "runs" / pid
+    with session_lock(folder, pid), open_study(settings.study_dir) as database:
         database.bind_protocol(protocol.text, str(settings.study_dir / PROTOCOL_FILE))
         _enroll_or_resume(database, settings)
         session = database.start_session(pid, settings.hand.text, asks.name if asks else "none", settings.resume)
-        folder = settings.study_dir / "runs" / pid
         ran, how = 0, "stopped"
         try:
             if settings.practice_seconds > 0 and not settings.resume:

@@ -1,5 +1,6 @@
 import sqlite3
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -54,12 +55,33 @@ def test_a_finished_round_is_stored_with_its_answers(database):
 def test_a_failed_commit_leaves_neither_round_nor_answers(database):
     session = database.start_session("P01", "person:1", "terminal", resumed=False)
     database.begin_round("P01", 1, session)
-    database.finish_round("P01", 1, session, RESULT, {"S1": 7})
-    database.begin_round("P01", 2, session)
-    with pytest.raises(sqlite3.IntegrityError):  # answers of round 1 again: the primary key refuses them
-        database.finish_round("P01", 1, session, RESULT, {"S1": 7})
-    assert database.rows("SELECT COUNT(*) AS n FROM answers") == [{"n": 1}]
-    assert database.rows("SELECT status FROM rounds WHERE round = 2") == [{"status": "running"}]
+    broken: dict[str, Any] = {"S1": 7, "S2": None}  # the NOT NULL on answers.value refuses S2 after the UPDATE
+    with pytest.raises(sqlite3.IntegrityError):
+        database.finish_round("P01", 1, session, RESULT, broken)
+    assert database.rows("SELECT COUNT(*) AS n FROM answers") == [{"n": 0}]
+    assert database.rows("SELECT status FROM rounds WHERE round = 1") == [{"status": "running"}]
+
+
+def test_a_round_is_finished_once_and_only_by_the_session_that_began_it(database):
+    first = database.start_session("P01", "person:1", "terminal", resumed=False)
+    database.begin_round("P01", 1, first)
+    database.finish_round("P01", 1, first, RESULT, {"S1": 7})
+    with pytest.raises(StudyDatabaseError, match="round 1 of P01 is done in session 1, not running in session 1"):
+        database.finish_round("P01", 1, first, RESULT, {"S2": 3})
+    database.begin_round("P01", 2, first)
+    second = database.start_session("P01", "person:1", "terminal", resumed=True)  # round 2: planned again
+    database.begin_round("P01", 2, second)
+    with pytest.raises(StudyDatabaseError, match="round 2 of P01 is running in session 2, not running in session 1"):
+        database.finish_round("P01", 2, first, RESULT, {"S1": 1})
+    with pytest.raises(StudyDatabaseError, match="round 2 of P01 is running in session 2, not planned"):
+        database.begin_round("P01", 2, first)
+    database.finish_round("P01", 2, second, RESULT, {"S1": 4})
+    assert database.rows("SELECT round, item, value FROM answers ORDER BY round") == [
+        {"round": 1, "item": "S1", "value": 7},
+        {"round": 2, "item": "S1", "value": 4},
+    ]
+    finished = database.rows("SELECT round, session_id FROM log WHERE event = 'round_finished' ORDER BY seq")
+    assert finished == [{"round": 1, "session_id": first}, {"round": 2, "session_id": second}]
 
 
 def test_a_round_left_running_is_planned_again_by_the_next_session(database):

@@ -125,3 +125,27 @@ def test_the_practice_holds_station_with_impedance_control_on() -> None:
     off = next(t for t, event in events if event == Event.IC_OFF)
     assert off - on == pytest.approx(2.0, abs=0.05)
     assert result.sim_time < 3.0
+
+
+def test_a_second_session_of_a_participant_whose_session_still_runs_is_refused(tmp_path):
+    """``--resume`` while the first session is alive (a frozen terminal, not a dead process) runs nothing."""
+    study = study_folder(tmp_path, TWO_ROUNDS.replace("repetitions: 1", "repetitions: 2"))
+    arguments = ("study", "run", "--study-dir", study, "--participant-id", "P01", "--hand", "person:1")
+    first = subprocess.Popen(
+        command(*arguments, "--practice-seconds", "0"), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
+    )
+    try:
+        _running_round(study, 0, time.monotonic() + 120.0)
+        second = handover(*arguments, "--resume")
+        _, first_errors = first.communicate(timeout=300)
+    finally:
+        first.kill()
+    assert first.returncode == 0, first_errors
+    assert second.returncode == 2
+    assert second.stderr.strip().splitlines() == [
+        f"handover study: error: participant P01 has a session running in another process "
+        f"(it holds {study / 'runs' / 'P01' / '.session.lock'}); let it end, or stop it, then --resume"
+    ]
+    finished = Counter(row["round"] for row in rows(study, "SELECT round FROM log WHERE event = 'round_finished'"))
+    assert finished == Counter(range(1, 5))
+    assert len(rows(study, "SELECT * FROM sessions")) == 1
