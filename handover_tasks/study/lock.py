@@ -40,6 +40,6 @@ def session_lock(folder: Path, participant_id: str) -> Iterator[None]:
         except BlockingIOError:
             raise SessionRunningError(
                 f"participant {participant_id} has a session running in another process (it holds {path}); "
-                "let it end, or stop it, then --resume"
+                "let it end, or stop it, before starting another"
             ) from None
         yield

@@ -42,6 +42,7 @@ from pathlib import Path
 from typing import Any
 
 from handover_tasks.study.database import COMMIT_PAUSE_VARIABLE
+from handover_tasks.study.lock import LOCK_NAME
 from handover_tasks.study.protocol import read
 from handover_tasks.study.schedule import schedule
 from tests.handover_tasks.study.study_helpers import command, recording, rows, study_folder
@@ -330,7 +331,7 @@ def test_a_session_killed_at_random_moments_and_resumed_keeps_every_finished_rou
     for row in done:
         check_run_folder(study / row["run_dir"], row["outcome"])
     runs = study / "runs" / PID
-    assert sorted(path.name for path in runs.iterdir() if path.name != "practice") == [
+    assert sorted(path.name for path in runs.iterdir() if path.name not in ("practice", LOCK_NAME)) == [
         Path(row["run_dir"]).name for row in done
     ], "no partial or stray run folder is left"
     if (runs / "practice").exists():

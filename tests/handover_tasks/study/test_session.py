@@ -128,24 +128,30 @@ def test_the_practice_holds_station_with_impedance_control_on() -> None:
 
 
 def test_a_second_session_of_a_participant_whose_session_still_runs_is_refused(tmp_path):
-    """``--resume`` while the first session is alive (a frozen terminal, not a dead process) runs nothing."""
-    study = study_folder(tmp_path, TWO_ROUNDS.replace("repetitions: 1", "repetitions: 2"))
-    arguments = ("study", "run", "--study-dir", study, "--participant-id", "P01", "--hand", "person:1")
+    """``--resume`` beside a live session (its participant slow to answer, not a dead process) runs nothing."""
+    study = study_folder(tmp_path, TWO_ROUNDS)
+    replay = recording(tmp_path)
+    arguments = ("study", "run", "--study-dir", study, "--participant-id", "P01", "--hand", f"replay:{replay}")
     first = subprocess.Popen(
-        command(*arguments, "--practice-seconds", "0"), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
+        command(*arguments, "--questionnaire", "terminal", "--practice-seconds", "0"),
+        stdin=subprocess.PIPE,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
     )
     try:
-        _running_round(study, 0, time.monotonic() + 120.0)
-        second = handover(*arguments, "--resume")
-        _, first_errors = first.communicate(timeout=300)
+        _running_round(study, 0, time.monotonic() + 120.0)  # then it waits for answers nobody gives yet
+        second = handover(*arguments, "--questionnaire", "terminal", "--resume", stdin="5\n" * 4)
+        _, first_errors = first.communicate(input="5\n6\n7\n8\n", timeout=300)
     finally:
         first.kill()
-    assert first.returncode == 0, first_errors
     assert second.returncode == 2
     assert second.stderr.strip().splitlines() == [
         f"handover study: error: participant P01 has a session running in another process "
-        f"(it holds {study / 'runs' / 'P01' / '.session.lock'}); let it end, or stop it, then --resume"
+        f"(it holds {study / 'runs' / 'P01' / '.session.lock'}); let it end, or stop it, before starting another"
     ]
+    assert first.returncode == 0, first_errors
     finished = Counter(row["round"] for row in rows(study, "SELECT round FROM log WHERE event = 'round_finished'"))
-    assert finished == Counter(range(1, 5))
+    assert finished == Counter({1: 1, 2: 1})
+    assert [row["value"] for row in rows(study, "SELECT value FROM answers ORDER BY round, item")] == [5, 6, 7, 8]
     assert len(rows(study, "SELECT * FROM sessions")) == 1
