@@ -58,7 +58,7 @@ ATTEMPT_TIMEOUT = 180.0
 PID = "P01"
 ITEMS = ("S1", "S2")
 PHASES = ("round", "questionnaire", "write")
-WRITES = ("finish_round", "finish_round", "begin_round", "start_session")
+WRITES = ("finish_round", "finish_round", "finish_round", "begin_round", "start_session")
 """The transactions a ``write`` kill targets; the round's commit most often."""
 
 
