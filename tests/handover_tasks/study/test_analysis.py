@@ -232,6 +232,7 @@ def test_analyze_and_export_read_the_study_database(tmp_path, capsys):
                 given = {
                     a["item"]: a["value"] for a in answers if (a["participant_id"], a["round"]) == (pid, row["round"])
                 }
+                database.begin_round(pid, row["round"], session)
                 database.finish_round(pid, row["round"], session, result, given)
     assert main(["study", "analyze", str(tmp_path), "--out", str(tmp_path / "report")]) == 0
     written = json.loads((tmp_path / "report" / "analysis.json").read_text())
