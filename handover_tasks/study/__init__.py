@@ -4,6 +4,7 @@ Modules:
     protocol: the study protocol as a YAML file, read and checked with the line of every problem.
     schedule: each participant's order of rounds (seeded random, or a balanced Latin square).
     database: the study's SQLite file: schema, transactions, the append-only log.
+    lock: one session per participant at a time.
     questionnaire: the questionnaire's interface, and the terminal one.
     web: the questionnaire as a local web page, with the experimenter's progress page.
     runner: one participant's session: practice, rounds, questionnaires, resume.
