@@ -16,8 +16,11 @@ The schema (version ``SCHEMA_VERSION``; ``docs/study.md`` documents every column
 The file runs in WAL mode, so an experimenter (or a test) can read it while a session writes. Every
 change is one ``BEGIN IMMEDIATE`` transaction: a finished round, its answers and its log line are
 committed together, so a session killed at any moment leaves either the whole round or none of it.
-A round found ``running`` when a session starts was interrupted: it goes back to ``planned`` and is
-run again. Wall-clock times here are UTC ISO 8601; they are outside any episode.
+A round found ``running`` when a session starts was interrupted (``handover_tasks.study.lock`` keeps
+a second session of the participant from starting while one lives): it goes back to ``planned`` and
+is run again. A round begins only when ``planned`` and is finished, once, only by the session that
+began it; any other change to it is refused and rolled back. Wall-clock times here are UTC ISO
+8601; they are outside any episode.
 """
 
 from __future__ import annotations
