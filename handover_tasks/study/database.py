@@ -16,8 +16,11 @@ The schema (version ``SCHEMA_VERSION``; ``docs/study.md`` documents every column
 The file runs in WAL mode, so an experimenter (or a test) can read it while a session writes. Every
 change is one ``BEGIN IMMEDIATE`` transaction: a finished round, its answers and its log line are
 committed together, so a session killed at any moment leaves either the whole round or none of it.
-A round found ``running`` when a session starts was interrupted: it goes back to ``planned`` and is
-run again. Wall-clock times here are UTC ISO 8601; they are outside any episode.
+A round found ``running`` when a session starts was interrupted (``handover_tasks.study.lock`` keeps
+a second session of the participant from starting while one lives): it goes back to ``planned`` and
+is run again. A round begins only when ``planned`` and is finished, once, only by the session that
+began it; any other change to it is refused and rolled back. Wall-clock times here are UTC ISO
+8601; they are outside any episode.
 """
 
 from __future__ import annotations
@@ -25,7 +28,10 @@ from __future__ import annotations
 import datetime
 import hashlib
 import json
+import os
 import sqlite3
+import sys
+import time
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -37,6 +43,14 @@ from handover_tasks.study.schedule import PlannedRound
 
 SCHEMA_VERSION = 1
 FILE_NAME = "study.sqlite"
+COMMIT_PAUSE_VARIABLE = "HANDOVER_STUDY_TEST_COMMIT_PAUSE"
+"""Test hook, unset in real use: seconds every transaction waits, open, just before its ``COMMIT``.
+
+The kill test (``tests/handover_tasks/study/test_kills.py``) sets it to SIGKILL a session inside a
+database write reliably (a write lasts microseconds otherwise). Each pause is announced on standard
+error, ``study test hook: NAME open``, and its end, ``study test hook: NAME committed``, so the test
+knows where the session was when it killed it.
+"""
 
 _SCHEMA = """
 CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -131,6 +145,42 @@ class RoundResult:
     sim_time_s: float
 
 
+def _commit_pause() -> float:
+    """The ``COMMIT_PAUSE_VARIABLE`` test hook's seconds (0 when unset).
+
+    Raises:
+        StudyDatabaseError: the value is not a number of seconds >= 0.
+    """
+    text = os.environ.get(COMMIT_PAUSE_VARIABLE, "0")
+    try:
+        seconds = float(text)
+    except ValueError:
+        seconds = -1.0
+    if not 0.0 <= seconds < float("inf"):
+        raise StudyDatabaseError(f"{COMMIT_PAUSE_VARIABLE} must be a number of seconds >= 0, got {text!r}")
+    return seconds
+
+
+def _owned(cursor: sqlite3.Cursor, participant_id: str, round_index: int, session_id: int, expected: str) -> None:
+    """Refuse (and so roll back) a round change whose UPDATE matched no row: the round was not ``expected``.
+
+    Raises:
+        StudyDatabaseError: naming the round's state.
+    """
+    if cursor.rowcount == 1:
+        return
+    row = cursor.execute(
+        "SELECT status, session_id FROM rounds WHERE participant_id = ? AND round = ?", (participant_id, round_index)
+    ).fetchone()
+    if row is None:
+        state = "not in the schedule"
+    else:
+        state = row["status"] if row["session_id"] is None else f"{row['status']} in session {row['session_id']}"
+    raise StudyDatabaseError(
+        f"round {round_index} of {participant_id} is {state}, not {expected}; session {session_id} stores nothing of it"
+    )
+
+
 def _now() -> str:
     return datetime.datetime.now(datetime.UTC).isoformat(timespec="milliseconds")
 
@@ -147,6 +197,7 @@ class StudyDatabase:
 
     def __init__(self, path: Path) -> None:
         self.path = path
+        self._commit_pause = _commit_pause()
         self.connection = sqlite3.connect(path, isolation_level=None, timeout=30.0)
         self.connection.row_factory = sqlite3.Row
         self.connection.execute("PRAGMA journal_mode=WAL")
@@ -174,16 +225,25 @@ class StudyDatabase:
         self.close()
 
     @contextmanager
-    def transaction(self) -> Iterator[sqlite3.Cursor]:
-        """One ``BEGIN IMMEDIATE`` .. ``COMMIT``; rolled back if the block raises."""
+    def transaction(self, name: str) -> Iterator[sqlite3.Cursor]:
+        """One ``BEGIN IMMEDIATE`` .. ``COMMIT``; rolled back if the block raises.
+
+        Args:
+            name: what the transaction does, for the ``COMMIT_PAUSE_VARIABLE`` test hook's lines.
+        """
         cursor = self.connection.cursor()
         cursor.execute("BEGIN IMMEDIATE")
         try:
             yield cursor
+            if self._commit_pause:
+                print(f"study test hook: {name} open", file=sys.stderr, flush=True)
+                time.sleep(self._commit_pause)
         except BaseException:
             cursor.execute("ROLLBACK")
             raise
         cursor.execute("COMMIT")
+        if self._commit_pause:
+            print(f"study test hook: {name} committed", file=sys.stderr, flush=True)
 
     def meta(self, key: str) -> str | None:
         """A ``meta`` value."""
@@ -211,7 +271,7 @@ class StudyDatabase:
             StudyDatabaseError: the protocol differs from the one the study started with.
         """
         digest = hashlib.sha256(text.encode()).hexdigest()
-        with self.transaction() as cursor:
+        with self.transaction("bind_protocol") as cursor:
             stored = cursor.execute("SELECT value FROM meta WHERE key = 'protocol_sha256'").fetchone()
             if stored is None:
                 cursor.executemany("INSERT INTO meta VALUES (?, ?)", [("protocol", text), ("protocol_sha256", digest)])
@@ -230,7 +290,7 @@ class StudyDatabase:
 
     def enroll(self, participant_id: str, hand: str, rounds: Sequence[PlannedRound]) -> None:
         """Add the participant and their planned rounds, in one transaction."""
-        with self.transaction() as cursor:
+        with self.transaction("enroll") as cursor:
             cursor.execute("INSERT INTO participants VALUES (?, ?, ?)", (participant_id, hand, _now()))
             cursor.executemany(
                 "INSERT INTO rounds (participant_id, round, task, behavior, repetition, label, status) "
@@ -244,7 +304,7 @@ class StudyDatabase:
 
     def start_session(self, participant_id: str, hand: str, questionnaire: str, resumed: bool) -> int:
         """Open a session; a round left ``running`` by a killed session goes back to ``planned``."""
-        with self.transaction() as cursor:
+        with self.transaction("start_session") as cursor:
             cursor.execute(
                 "INSERT INTO sessions (participant_id, hand, questionnaire, resumed, started_at) "
                 "VALUES (?, ?, ?, ?, ?)",
@@ -266,7 +326,7 @@ class StudyDatabase:
 
     def end_session(self, session_id: int, participant_id: str, how: str) -> None:
         """Close a session: ``how`` says whether it completed or stopped."""
-        with self.transaction() as cursor:
+        with self.transaction("end_session") as cursor:
             cursor.execute("UPDATE sessions SET ended_at = ? WHERE session_id = ?", (_now(), session_id))
             self._log(cursor, "session_ended", how, participant_id, session_id)
 
@@ -289,13 +349,18 @@ class StudyDatabase:
         return int(self.connection.execute(query, (participant_id,)).fetchone()[0])
 
     def begin_round(self, participant_id: str, round_index: int, session_id: int) -> None:
-        """Mark the round ``running``."""
-        with self.transaction() as cursor:
+        """Mark a planned round ``running`` in the session.
+
+        Raises:
+            StudyDatabaseError: the round is not planned (another session took it, or it is done).
+        """
+        with self.transaction("begin_round") as cursor:
             cursor.execute(
                 "UPDATE rounds SET status = 'running', session_id = ?, started_at = ? "
-                "WHERE participant_id = ? AND round = ?",
+                "WHERE participant_id = ? AND round = ? AND status = 'planned'",
                 (session_id, _now(), participant_id, round_index),
             )
+            _owned(cursor, participant_id, round_index, session_id, "planned")
             self._log(cursor, "round_started", "", participant_id, session_id, round_index)
 
     def finish_round(
@@ -306,11 +371,19 @@ class StudyDatabase:
         result: RoundResult,
         answers: Mapping[str, int],
     ) -> None:
-        """Store the round's result and its answers, with the log line, in one transaction."""
-        with self.transaction() as cursor:
+        """Store the round's result and its answers, with the log line, in one transaction.
+
+        Only the session that began the round finishes it, once: a round that session no longer
+        holds (finished, or taken over by another session) stores nothing.
+
+        Raises:
+            StudyDatabaseError: the round is not ``running`` in ``session_id``.
+        """
+        with self.transaction("finish_round") as cursor:
             cursor.execute(
                 "UPDATE rounds SET status = 'done', run_dir = ?, outcome = ?, cause = ?, reason = ?, metrics = ?, "
-                "sim_time_s = ?, finished_at = ? WHERE participant_id = ? AND round = ?",
+                "sim_time_s = ?, finished_at = ? "
+                "WHERE participant_id = ? AND round = ? AND status = 'running' AND session_id = ?",
                 (
                     result.run_dir,
                     result.outcome,
@@ -321,8 +394,10 @@ class StudyDatabase:
                     _now(),
                     participant_id,
                     round_index,
+                    session_id,
                 ),
             )
+            _owned(cursor, participant_id, round_index, session_id, f"running in session {session_id}")
             cursor.executemany(
                 "INSERT INTO answers VALUES (?, ?, ?, ?)",
                 [(participant_id, round_index, item, value) for item, value in answers.items()],
@@ -336,7 +411,7 @@ class StudyDatabase:
         Raises:
             StudyDatabaseError: no such done round, or it is already invalid.
         """
-        with self.transaction() as cursor:
+        with self.transaction("invalidate") as cursor:
             row = cursor.execute(
                 "SELECT * FROM rounds WHERE participant_id = ? AND round = ?", (participant_id, round_index)
             ).fetchone()
