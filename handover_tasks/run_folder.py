@@ -6,13 +6,12 @@ another one rather than misread it.
 
 from __future__ import annotations
 
-import csv
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from fsmcore import inputs
 from fsmcore.episode.trace import COLUMNS, Trace
 from fsmcore.errors import HandoverError
 from fsmcore.geometry import Vector
@@ -58,9 +57,9 @@ def _summary(path: Path) -> dict[str, object]:
     if not file.is_file():
         raise RunFolderError(f"{path} holds no run: no summary.json (give a folder 'handover run --out' wrote)")
     try:
-        summary = json.loads(file.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as error:
-        raise RunFolderError(f"{file} is not JSON ({error}); re-run the handover to write it again") from None
+        summary = inputs.loads_json(inputs.read_text(file), inputs.MAX_FILE_BYTES)
+    except inputs.BadInputError as refused:
+        raise RunFolderError(f"{file} is not a run summary ({refused}); re-run the handover to write it") from None
     if not isinstance(summary, dict):
         raise RunFolderError(f"{file} is not a run summary (expected a JSON object)")
     version = summary.get("format_version")
@@ -75,8 +74,10 @@ def _summary(path: Path) -> dict[str, object]:
 def _series(file: Path) -> Vector:
     if not file.is_file():
         raise RunFolderError(f"{file.parent} holds no trace.csv beside its summary.json; re-run the handover")
-    with file.open(newline="") as handle:
-        rows = list(csv.reader(handle))
+    try:
+        rows = [row for _, row in inputs.csv_rows(inputs.read_text(file).splitlines())]
+    except inputs.BadInputError as refused:
+        raise RunFolderError(f"{file} is not a trace ({refused}); re-run the handover") from None
     if not rows or tuple(rows[0]) != COLUMNS:
         raise RunFolderError(f"{file} has other columns than this version's trace; re-run the handover")
     try:
@@ -90,10 +91,13 @@ def _log(summary: dict[str, object]) -> EventLog:
     timeline, events = summary.get("timeline", []), summary.get("events", [])
     if not isinstance(timeline, list) or not isinstance(events, list):
         raise RunFolderError("summary.json's timeline and events must be lists; re-run the handover")
-    for entry in timeline:
-        log.enter(float(entry["t"]), str(entry["path"]))
-    for entry in events:
-        log.emit(float(entry["t"]), str(entry["event"]), str(entry.get("detail", "")))
+    try:
+        for entry in timeline:
+            log.enter(float(entry["t"]), str(entry["path"]))
+        for entry in events:
+            log.emit(float(entry["t"]), str(entry["event"]), str(entry.get("detail", "")))
+    except (KeyError, TypeError, ValueError, AttributeError):
+        raise RunFolderError("summary.json's timeline and events must be lists of {t, path|event}") from None
     return log
 
 

@@ -30,6 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
+from fsmcore import inputs
 from fsmcore.episode.trace import COLUMNS, Trace
 from fsmcore.errors import HandoverError
 from fsmcore.geometry import Pose, Vector
@@ -76,8 +77,10 @@ def _number(path: Path, line: int, field: str, value: object) -> float:
 def _quaternion(path: Path, line: int, field: str, values: Sequence[float]) -> Vector:
     quat = np.array(values, dtype=float)
     length = float(np.linalg.norm(quat))
-    if length < 1e-9:
-        raise _problem(path, line, field, "the orientation quaternion is zero; it must be a rotation (w, x, y, z)")
+    if not 1e-9 <= length < 1e9:
+        raise _problem(
+            path, line, field, "the orientation quaternion is zero or huge; it must be a rotation (w, x, y, z)"
+        )
     return quat if abs(length - 1.0) < 1e-12 else quat / length
 
 
@@ -105,13 +108,13 @@ class _Samples:
 
 def _read_csv(path: Path, lines: list[str]) -> list[HandSample]:
     collected = _Samples(path)
-    rows = csv.reader(lines)
-    header = tuple(name.strip() for name in next(rows, []))
+    rows = inputs.csv_rows(lines)
+    header = tuple(name.strip() for name in next(rows, (1, []))[1])
     fields = (*FIELDS, FORCE)
     if header not in (FIELDS, fields):
         wanted = f"{','.join(FIELDS)} (then optionally ,{FORCE})"
         raise _problem(path, 1, None, f"the header must be {wanted}, got {','.join(header) or 'nothing'}")
-    for index, row in enumerate(rows, start=2):
+    for index, row in rows:
         if not row or all(not cell.strip() for cell in row):
             continue
         if len(row) != len(header):
@@ -142,9 +145,9 @@ def _read_jsonl(path: Path, lines: list[str]) -> list[HandSample]:
         if not text.strip():
             continue
         try:
-            record = json.loads(text)
-        except json.JSONDecodeError as error:
-            raise _problem(path, index, None, f"not a JSON object ({error.msg})") from None
+            record = inputs.loads_json(text)
+        except inputs.BadInputError as refused:
+            raise _problem(path, index, None, f"not a JSON object: it {refused.reason}") from None
         if not isinstance(record, dict):
             raise _problem(path, index, None, "not a JSON object")
         for field in ("t", "position", "orientation", "closure"):
@@ -176,10 +179,11 @@ def read_recording(path: Path) -> list[HandSample]:
     """
     suffix = _suffix(path)
     try:
-        lines = path.read_text().splitlines()
-    except (OSError, UnicodeDecodeError) as error:
-        raise RecordingError(f"hand recording {path}: cannot be read ({error})") from None
-    samples = _read_csv(path, lines) if suffix == ".csv" else _read_jsonl(path, lines)
+        lines = inputs.read_text(path).splitlines()
+        samples = _read_csv(path, lines) if suffix == ".csv" else _read_jsonl(path, lines)
+    except inputs.BadInputError as refused:
+        where = f": line {refused.line}" if refused.line is not None else ""
+        raise RecordingError(f"hand recording {path}{where}: {refused.reason}") from None
     if not samples:
         raise RecordingError(f"hand recording {path}: has no samples")
     return samples

@@ -17,9 +17,11 @@ from typing import Any, TypeVar
 
 import yaml
 
+from fsmcore import inputs
 from fsmcore.engine.registry import registered_backends
 from fsmcore.errors import HandoverError
 from fsmcore.machine import Problem
+from fsmcore.machine.files import Nodes
 from handover_tasks.behaviors import BEHAVIORS
 from handover_tasks.sequences import ReleaseRule
 from handover_tasks.tasks import TASKS
@@ -174,47 +176,14 @@ def _closest(value: str, valid: list[str] | tuple[str, ...]) -> str:
     return f"{hint}; valid: {', '.join(valid)}"
 
 
-class _Reader:
-    """Reads composed YAML nodes into values, collecting every problem with its line."""
-
-    def __init__(self, file: str) -> None:
-        self.file = file
-        self.problems: list[Problem] = []
-        self._constructor = yaml.SafeLoader("")
-
-    def problem(self, node: yaml.Node, subject: str, message: str) -> None:
-        self.problems.append(Problem(subject, message, file=self.file, line=int(node.start_mark.line) + 1))
+class _Reader(Nodes):
+    """``Nodes``, the sequence files' reader of YAML nodes, with the checked scalars of a protocol."""
 
     def mapping(
         self, node: yaml.Node, subject: str, keys: tuple[str, ...], required: tuple[str, ...] = ()
     ) -> dict[str, yaml.Node]:
-        """The mapping's values by key; unknown and missing keys are problems."""
-        if not isinstance(node, yaml.MappingNode):
-            self.problem(node, subject, "must be a mapping")
-            return {}
-        found: dict[str, yaml.Node] = {}
-        for key_node, value_node in node.value:
-            key = str(key_node.value)
-            if key not in keys:
-                self.problem(key_node, subject, f"unknown key {key!r}{_closest(key, keys)}")
-            elif key in found:
-                self.problem(key_node, subject, f"key {key!r} is given twice")
-            else:
-                found[key] = value_node
-        for key in required:
-            if key not in found:
-                self.problem(node, subject, f"needs the key {key!r}")
-        return found
-
-    def items(self, node: yaml.Node, subject: str) -> list[yaml.Node]:
-        """The list's nodes; anything else is a problem."""
-        if not isinstance(node, yaml.SequenceNode):
-            self.problem(node, subject, "must be a list")
-            return []
-        return list(node.value)
-
-    def plain(self, node: yaml.Node) -> Any:
-        return self._constructor.construct_object(node, deep=True) if isinstance(node, yaml.ScalarNode) else node
+        """The mapping's values by key (none when it is not a mapping); unknown and missing keys are problems."""
+        return super().mapping(node, subject, keys, required) or {}
 
     def scalar(
         self, node: yaml.Node | None, subject: str, check: Callable[[Any], T | None], want: str, default: T
@@ -222,7 +191,7 @@ class _Reader:
         """``check(value)`` of a scalar node, or ``default`` (a problem saying ``want``) when it gives None."""
         if node is None:
             return default
-        value = self.plain(node)
+        value = self.plain(node) if isinstance(node, yaml.ScalarNode) else None
         checked = check(value) if isinstance(node, yaml.ScalarNode) else None
         if checked is None:
             shown = repr(value) if isinstance(node, yaml.ScalarNode) else "a collection"
@@ -321,7 +290,7 @@ def _questionnaire(reader: _Reader, node: yaml.Node | None) -> tuple[Item, ...]:
     found = reader.mapping(node, "questionnaire", ("scale", "items"), ("items",))
     scale = _scale(reader, found.get("scale"), "questionnaire scale", Scale())
     items: list[Item] = []
-    for item_node in reader.items(found["items"], "questionnaire items") if "items" in found else []:
+    for item_node in reader.items(found["items"], "questionnaire items", "the value") if "items" in found else []:
         parts = reader.mapping(item_node, "questionnaire item", ("id", "text", "construct", "better", "scale"))
         item_id = reader.scalar(parts.get("id"), "questionnaire item id", _text, "a short name such as S1", "")
         subject = f"item {item_id!r}" if item_id else "questionnaire item"
@@ -344,7 +313,10 @@ def _questionnaire(reader: _Reader, node: yaml.Node | None) -> tuple[Item, ...]:
 def _gains(reader: _Reader, node: yaml.Node | None, subject: str) -> tuple[float, float] | None:
     if node is None:
         return None
-    values = [reader.scalar(part, subject, _positive, "a positive number", 0.0) for part in reader.items(node, subject)]
+    values = [
+        reader.scalar(part, subject, _positive, "a positive number", 0.0)
+        for part in reader.items(node, subject, "the value")
+    ]
     if len(values) != 2:
         reader.problem(node, subject, f"must be [LINEAR, ANGULAR] (N/m, N m/rad), got {len(values)} numbers")
         return None
@@ -378,7 +350,7 @@ def _tasks(reader: _Reader, node: yaml.Node | None, root: yaml.Node) -> tuple[st
         reader.problem(root, "the protocol", "needs the key 'tasks'")
         return ()
     tasks: list[str] = []
-    for task_node in reader.items(node, "tasks"):
+    for task_node in reader.items(node, "tasks", "the value"):
         task = reader.scalar(task_node, "tasks", _one_of(list(TASKS)), f"one of {', '.join(TASKS)}", "")
         if task and task in tasks:
             reader.problem(task_node, "tasks", f"{task!r} is given twice")
@@ -422,12 +394,9 @@ def parse(text: str, file: str = "<string>") -> Protocol:
     """
     reader = _Reader(file)
     try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
-    except yaml.MarkedYAMLError as error:
-        mark = error.problem_mark or error.context_mark
-        line = mark.line + 1 if mark is not None else None
-        problem = Problem("the file", f"is not valid YAML: {error.problem or error.context}", file=file, line=line)
-        raise ProtocolError(file, [problem]) from None
+        root = inputs.compose_yaml(text)
+    except inputs.BadInputError as refused:
+        raise ProtocolError(file, [Problem("the file", refused.reason, file=file, line=refused.line)]) from None
     if root is None:
         raise ProtocolError(file, [Problem("the file", "is empty; start from studies/paper.yaml", file=file, line=1)])
     found = reader.mapping(root, "the protocol", _TOP_KEYS, ("study", "tasks", "behaviors", "questionnaire"))
@@ -463,8 +432,8 @@ def read(path: Path) -> Protocol:
         ProtocolError: the file cannot be read, or every problem it has, each with its line.
     """
     try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as error:
-        reason = error.strerror if isinstance(error, OSError) and error.strerror else str(error)
-        raise ProtocolError(str(path), [Problem("the file", f"cannot be read: {reason}", file=str(path))]) from None
+        text = inputs.read_text(path, inputs.MAX_YAML_BYTES)
+    except inputs.BadInputError as refused:
+        problem = Problem("the file", refused.reason, file=str(path), line=refused.line)
+        raise ProtocolError(str(path), [problem]) from None
     return parse(text, str(path))

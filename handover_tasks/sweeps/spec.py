@@ -23,6 +23,7 @@ episode).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from itertools import product
@@ -32,13 +33,17 @@ from typing import Any
 import numpy as np
 import yaml
 
+from fsmcore import inputs
 from fsmcore.errors import HandoverError
+from fsmcore.machine.files import Nodes
 from fsmcore.machine.validation import Problem, did_you_mean
 from handover_tasks.sweeps.options import OPTIONS, Option, check
 
 _TOP_KEYS = ("description", "options", "grid", "episodes", "sample")
 _SAMPLE_KEYS = ("count", "seed", "draw")
 _RANGE_KEYS = ("from", "to")
+MAX_EPISODES = 1_000_000
+"""The most episodes one block (a grid or a sample) may name: beyond it a spec is a typo, not a sweep."""
 
 
 class SpecError(HandoverError, ValueError):
@@ -81,7 +86,7 @@ def read_spec(path: Path) -> Spec:
     Raises:
         SpecError: the file cannot be read or is malformed; every problem is listed with its line.
     """
-    return _read(lambda: path.read_text(encoding="utf-8"), str(path), path.resolve().parent)
+    return _read(lambda: inputs.read_text(path, inputs.MAX_YAML_BYTES), str(path), path.resolve().parent)
 
 
 def read_text(text: str, file: str = "<string>", folder: Path | None = None) -> Spec:
@@ -95,26 +100,14 @@ def read_text(text: str, file: str = "<string>", folder: Path | None = None) -> 
 
 def _read(text: Callable[[], str], file: str, folder: Path) -> Spec:
     try:
-        root = yaml.compose(text(), Loader=yaml.SafeLoader)
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as error:
-        raise SpecError(file, [_unreadable(error, file)]) from None
+        root = inputs.compose_yaml(text())
+    except inputs.BadInputError as refused:
+        raise SpecError(file, [Problem("the file", refused.reason, file=file, line=refused.line)]) from None
     reader = _Reader(file, folder)
     choices = reader.spec(root)
     if reader.problems:
         raise SpecError(file, reader.problems)
     return Spec(file, folder, tuple(choices))
-
-
-def _unreadable(error: Exception, file: str) -> Problem:
-    """What is wrong with a file that cannot be read, or is not YAML."""
-    if isinstance(error, yaml.MarkedYAMLError):
-        mark = error.problem_mark or error.context_mark
-        message = f"is not valid YAML: {error.problem or error.context}"
-        return Problem("the file", message, file=file, line=mark.line + 1 if mark is not None else None)
-    if isinstance(error, yaml.YAMLError):
-        return Problem("the file", f"is not valid YAML: {error}", file=file)
-    reason = error.strerror if isinstance(error, OSError) and error.strerror else str(error)
-    return Problem("the file", f"cannot be read: {reason}", file=file)
 
 
 def _line(node: yaml.Node) -> int:
@@ -134,8 +127,8 @@ class _Reader:
     def __init__(self, file: str, folder: Path) -> None:
         self.file = file
         self.folder = folder
-        self.problems: list[Problem] = []
-        self._constructor = yaml.SafeLoader("")
+        self.nodes = Nodes(file)
+        self.problems: list[Problem] = self.nodes.problems
 
     def problem(self, node: yaml.Node, subject: str, message: str) -> None:
         self.problems.append(Problem(subject, message, file=self.file, line=_line(node)))
@@ -191,7 +184,7 @@ class _Reader:
 
     def value(self, node: yaml.Node, option: Option, subject: str) -> _Value | None:
         """One value, checked as ``handover run`` checks it (``options.check``)."""
-        value: Any = self._constructor.construct_object(node, deep=True)
+        value: Any = self.nodes.plain(node)
         try:
             check(option, value, self.folder)
         except (HandoverError, ValueError) as error:  # a SequenceError lists its problems on lines of their own
@@ -263,6 +256,9 @@ class _Reader:
             self.problem(node, subject, "is empty; give a mapping of option to a list of values")
             return
         axes = {name: self.listed(value, OPTIONS[name], subject) for name, value in entries.items()}
+        if math.prod(len(values) for values in axes.values()) > MAX_EPISODES:
+            self.problem(node, subject, f"names more than {MAX_EPISODES} episodes; split the sweep")
+            return
         for combination in product(*axes.values()):
             yield Choice(
                 {name: value.value for name, value in zip(axes, combination, strict=True)}, subject, _line(node)
@@ -290,6 +286,9 @@ class _Reader:
             return
         count, seed = (self.whole(entries[key], f"sample.{key}") for key in ("count", "seed"))
         draws = self.draws(entries["draw"])
+        if count is not None and count > MAX_EPISODES:
+            self.problem(entries["count"], "sample.count", f"must be at most {MAX_EPISODES}, got {count}")
+            return
         if count is None or seed is None or draws is None:
             return
         generator = np.random.default_rng(seed)
@@ -297,7 +296,7 @@ class _Reader:
             yield Choice({name: draw(generator) for name, draw in draws.items()}, "sample", _line(node))
 
     def whole(self, node: yaml.Node, subject: str) -> int | None:
-        value = self._constructor.construct_object(node, deep=True)
+        value = self.nodes.plain(node)
         if isinstance(value, bool) or not isinstance(value, int) or value < 0:
             self.problem(node, subject, f"must be a whole number >= 0, got {value!r}")
             return None

@@ -65,10 +65,22 @@ class Nodes:
         """Record ``node``'s line as the line of element ``key`` (the first record of a key stays)."""
         self.lines.setdefault(key, line_of(node))
 
+    def plain(self, node: yaml.Node) -> Any:
+        """The plain YAML value of ``node`` (safe types only); None after reporting one it refuses.
+
+        The safe constructor refuses tags that would build objects (``!!python/...``) and keys that
+        cannot be a dict's (a list as a key): a problem at the node's line, like every other.
+        """
+        try:
+            return self._constructor.construct_object(node, deep=True)
+        except yaml.YAMLError as error:
+            reason = getattr(error, "problem", None) or str(error).splitlines()[0]
+            self.problem(node, "a value", f"cannot be read as plain data: {reason}")
+            return None
+
     def value(self, node: yaml.Node) -> Any:
-        """The plain YAML value of ``node`` (safe types only), lists as tuples."""
-        value = self._constructor.construct_object(node, deep=True)
-        return _frozen_value(value)
+        """``plain``, with lists as tuples (so that a declaration read from a file is hashable)."""
+        return _frozen_value(self.plain(node))
 
     def mapping(
         self, node: yaml.Node, subject: str, keys: tuple[str, ...], required: tuple[str, ...]

@@ -17,6 +17,7 @@ from typing import Any
 
 import yaml
 
+from fsmcore import inputs
 from fsmcore.machine.catalog import Catalog
 from fsmcore.machine.declaration import (
     SEPARATOR,
@@ -55,10 +56,11 @@ def read_file(
         SequenceError: the file cannot be read or is malformed; every problem is listed with its line.
     """
     try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as error:
-        reason = error.strerror if isinstance(error, OSError) and error.strerror else str(error)
-        raise SequenceError(str(path), [Problem("the file", f"cannot be read: {reason}", file=str(path))]) from None
+        text = inputs.read_text(path, inputs.MAX_YAML_BYTES)
+    except inputs.BadInputError as refused:
+        raise SequenceError(
+            str(path), [Problem("the file", refused.reason, file=str(path), line=refused.line)]
+        ) from None
     return read_text(text, str(path), path.parent, extension, targets)
 
 
@@ -82,14 +84,9 @@ def read_text(
         SequenceError: the text is malformed; every problem is listed with its line.
     """
     try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
-    except yaml.MarkedYAMLError as error:
-        mark = error.problem_mark or error.context_mark
-        line = mark.line + 1 if mark is not None else None
-        message = f"is not valid YAML: {error.problem or error.context}"
-        raise SequenceError(file, [Problem("the file", message, file=file, line=line)]) from None
-    except yaml.YAMLError as error:
-        raise SequenceError(file, [Problem("the file", f"is not valid YAML: {error}", file=file)]) from None
+        root = inputs.compose_yaml(text)
+    except inputs.BadInputError as refused:
+        raise SequenceError(file, [Problem("the file", refused.reason, file=file, line=refused.line)]) from None
     reader = _Reader(Nodes(file), folder, extension)
     document = reader.document(root)
     problems = list(reader.nodes.problems)

@@ -18,12 +18,12 @@ for one to one).
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from fsmcore import inputs
 from fsmcore.checks import require_positive_finite
 from fsmcore.errors import ConfigError, HandoverError
 from fsmcore.geometry import Pose, Vector, as_vector, frame_quat
@@ -100,11 +100,9 @@ class TrackerCalibration:
             CalibrationError: naming the file and what is wrong.
         """
         try:
-            values = json.loads(path.read_text())
-        except (OSError, UnicodeDecodeError) as error:
-            raise CalibrationError(f"tracker calibration {path}: cannot be read ({error})") from None
-        except json.JSONDecodeError as error:
-            raise CalibrationError(f"tracker calibration {path}: not JSON ({error})") from None
+            values = inputs.loads_json(inputs.read_text(path, inputs.MAX_LINE_CHARS), inputs.MAX_LINE_CHARS)
+        except inputs.BadInputError as refused:
+            raise CalibrationError(f"tracker calibration {path}: {refused}") from None
         known = {"rotation", "scale", "tracker_origin", "rest"}
         if not isinstance(values, dict) or not set(values) <= known:
             extra = sorted(set(values) - known) if isinstance(values, dict) else values

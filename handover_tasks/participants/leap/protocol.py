@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fsmcore import inputs
 from fsmcore.errors import HandoverError
 from fsmcore.geometry import Vector
 
@@ -103,9 +104,9 @@ def parse_message(text: str | bytes) -> TrackedFrame | None:
         ProtocolError: for text that is not JSON, or a frame whose fields are wrong.
     """
     try:
-        message = json.loads(text)
-    except json.JSONDecodeError as error:
-        raise ProtocolError(f"not JSON ({error.msg})") from None
+        message = inputs.loads_json(text)
+    except inputs.BadInputError as refused:
+        raise ProtocolError(f"a message that {refused.reason}") from None
     if not isinstance(message, dict) or "hands" not in message:
         return None
     timestamp, hands = message.get("timestamp"), message["hands"]
