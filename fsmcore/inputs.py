@@ -26,6 +26,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import re
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
@@ -47,6 +48,7 @@ MAX_LINE_CHARS = 64 * 1024
 MAX_ROWS = 1_000_000
 """The most rows of a CSV file."""
 
+_BRACKET_RUN = re.compile(r"[\[{](?:\s*[\[{]){" + str(MAX_DEPTH) + "}")
 _NUMBER_TAGS = ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float")
 BOM = "\ufeff"
 
@@ -125,14 +127,24 @@ def compose_yaml(text: str, limit: int = MAX_YAML_BYTES) -> yaml.Node | None:
     """
     if len(text) > limit:
         raise BadInputError(f"is longer than {limit} characters; no input of this format is that large")
-    loader = _BoundedLoader(text.removeprefix(BOM))
+    text = text.removeprefix(BOM)
+    # PyYAML's scanner looks ahead up to 1024 characters over every open bracket (quadratic work)
+    # before the composer sees the depth: a run of opening brackets is refused before it starts.
+    tower = _BRACKET_RUN.search(text)
+    if tower is not None:
+        raise BadInputError(f"nests deeper than {MAX_DEPTH} levels", text.count("\n", 0, tower.start()) + 1)
+    try:
+        loader = _BoundedLoader(text)  # reads the whole text first: a character YAML forbids is refused here
+    except yaml.reader.ReaderError as error:
+        line = text.count("\n", 0, error.position) + 1
+        raise BadInputError(f"is not valid YAML: character {error.character:#x} is not allowed", line) from None
     try:
         return loader.get_single_node()
     except yaml.MarkedYAMLError as error:
         mark = error.problem_mark or error.context_mark
         raise _refused_at(mark, f"is not valid YAML: {error.problem or error.context}") from None
     except yaml.YAMLError as error:
-        raise BadInputError(f"is not valid YAML: {error}") from None
+        raise BadInputError(f"is not valid YAML: {str(error).splitlines()[0]}") from None
     finally:
         loader.dispose()
 

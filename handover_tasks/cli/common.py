@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from collections.abc import Callable, Iterable
+from functools import partial
 from pathlib import Path
 
-from fsmcore.checks import is_nonzero_finite, is_positive_finite
 from fsmcore.errors import HandoverError
+from handover_tasks.outputs import OutputError, check_file, check_folder, written
 
 EXIT_SUCCESS = 0
 EXIT_NOT_SUCCESS = 1
@@ -31,30 +31,15 @@ def _number(text: str, kind: str, accept: Callable[[float], bool]) -> float:
     return value
 
 
-def positive_float(text: str) -> float:
-    """A finite number above zero."""
-    return _number(text, "a positive finite number", is_positive_finite)
-
-
-def nonzero_float(text: str) -> float:
-    """A finite number other than zero (its sign may carry a direction)."""
-    return _number(text, "a finite non-zero number", is_nonzero_finite)
-
-
 def fraction(text: str) -> float:
     """A finite number strictly between 0 and 1."""
     return _number(text, "a number between 0 and 1 (exclusive)", lambda value: 0.0 < value < 1.0)
 
 
-def nonnegative_seconds(text: str) -> float:
-    """A finite number of seconds, zero or more."""
-    return _number(text, "a number of seconds >= 0", lambda value: math.isfinite(value) and value >= 0.0)
-
-
 def nonnegative_int(text: str) -> int:
-    """A whole number, zero or more."""
+    """A whole number, zero or more (of at most 20 digits: a seed or a count, never a 5000-digit one)."""
     try:
-        value = int(text)
+        value = int(text) if len(text) <= 20 else -1
     except ValueError:
         raise argparse.ArgumentTypeError(f"must be a whole number >= 0, got {text!r}") from None
     if value < 0:
@@ -62,12 +47,89 @@ def nonnegative_int(text: str) -> int:
     return value
 
 
-def positive_int(text: str) -> int:
-    """A whole number above zero."""
-    value = nonnegative_int(text)
-    if value == 0:
-        raise argparse.ArgumentTypeError(f"must be a whole number >= 1, got {text!r}")
-    return value
+def _output(text: str, check: Callable[[Path, str], None]) -> Path:
+    path = Path(text)
+    try:
+        check(path, "")
+    except OutputError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+    return path
+
+
+def output_folder(text: str) -> Path:
+    """A folder this process can make or write into (checked when the arguments are parsed, before any work)."""
+    return _output(text, check_folder)
+
+
+def output_file(text: str) -> Path:
+    """A file this process can create or overwrite (checked when the arguments are parsed, before any work)."""
+    return _output(text, check_file)
+
+
+def number_in(low: float, high: float, unit: str = "", *, from_low: bool = False) -> Callable[[str], float]:
+    """An argument type: a finite number above ``low`` (from it, with ``from_low``) and at most ``high``.
+
+    Every numeric option has a range where the command means something; beyond it (``1e-300`` s,
+    ``1e308`` N) a run hangs or the physics breaks, so the number is refused when it is parsed.
+    """
+    shown = f" {unit}" if unit else ""
+    kind = f"a number {'from' if from_low else 'above'} {low:g} up to {high:g}{shown}"
+
+    def parse(text: str) -> float:
+        return _number(text, kind, lambda value: (low <= value if from_low else low < value) and value <= high)
+
+    parse.__name__ = "number"  # argparse names the type in its messages
+    return parse
+
+
+def magnitude_in(low: float, high: float, unit: str = "") -> Callable[[str], float]:
+    """An argument type: a number whose size is from ``low`` up to ``high``; its sign may carry a direction."""
+    shown = f" {unit}" if unit else ""
+    kind = f"a number of size {low:g} to {high:g}{shown} (either sign)"
+
+    def parse(text: str) -> float:
+        return _number(text, kind, lambda value: low <= abs(value) <= high)
+
+    parse.__name__ = "number"
+    return parse
+
+
+def whole_in(low: int, high: int) -> Callable[[str], int]:
+    """An argument type: a whole number from ``low`` to ``high``."""
+
+    def parse(text: str) -> int:
+        stripped = text.strip()
+        if (
+            not stripped.lstrip("+-").isdigit()
+            or len(stripped) > len(str(high)) + 1
+            or not low <= int(stripped) <= high
+        ):
+            raise argparse.ArgumentTypeError(f"must be a whole number {low}..{high}, got {text!r}")
+        return int(stripped)
+
+    parse.__name__ = "whole number"
+    return parse
+
+
+def numeric_kind(kind: object) -> str | None:
+    """``"whole"`` or ``"real"`` for an argument type of this module that reads numbers, else None."""
+    name = getattr(kind, "__name__", "")
+    if kind is nonnegative_int or name == "whole number":
+        return "whole"
+    if kind is fraction or name == "number":
+        return "real"
+    return None
+
+
+port = whole_in(0, 65535)
+"""A TCP port, 0 (any free one) to 65535."""
+
+
+def name_text(text: str) -> str:
+    """A name: not empty, not only spaces (an empty ``--participant`` would quietly mean the default)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("must not be empty; give a name (see 'handover list')")
+    return text
 
 
 def listed(names: Iterable[str], default: str | None = None) -> str:
@@ -80,17 +142,17 @@ def task_or_all(parser: argparse.ArgumentParser, all_help: str) -> argparse._Mut
     """Add the required choice of ``--task TASK`` or ``--all DIR``; return the group to add more choices."""
     choice = parser.add_mutually_exclusive_group(required=True)
     choice.add_argument("--task", help="a shipped task (see 'handover list')")
-    choice.add_argument("--all", type=Path, metavar="DIR", help=all_help)
+    choice.add_argument("--all", type=output_folder, metavar="DIR", help=all_help)
     return choice
 
 
 def write_files(folder: Path, contents: Iterable[tuple[str, bytes]]) -> list[Path]:
     """Write each ``(file name, content)`` into ``folder``, made if missing; return the paths in order."""
-    folder.mkdir(parents=True, exist_ok=True)
+    written("--all", folder, lambda: folder.mkdir(parents=True, exist_ok=True))
     paths = []
     for name, content in contents:
         path = folder / name
-        path.write_bytes(content)
+        written("--all", path, partial(path.write_bytes, content))
         paths.append(path)
     return paths
 
@@ -107,6 +169,10 @@ def deliver(content: bytes, out: Path | None) -> int:
     if out is None:
         sys.stdout.write(content.decode("utf-8"))
         return EXIT_SUCCESS
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_bytes(content)
+
+    def write() -> None:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_bytes(content)
+
+    written("--out", out, write)
     return report_written((out,))

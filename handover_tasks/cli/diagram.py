@@ -15,7 +15,7 @@ from pathlib import Path
 from fsmcore.checks import require_one_of
 from fsmcore.machine.compiler import CompiledSequence
 from fsmcore.machine.diagrams import TEXT_FORMATS, DiagramFormat, render
-from handover_tasks.cli.common import InputError, deliver, report_written, task_or_all, write_files
+from handover_tasks.cli.common import InputError, deliver, output_file, report_written, task_or_all, write_files
 from handover_tasks.sequence_files import load
 from handover_tasks.sequences import SequenceOptions
 from handover_tasks.tasks import TASKS
@@ -32,7 +32,7 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         "--format", default="mermaid", help="mermaid (default), dot, svg or png (svg, png need Graphviz)"
     )
     parser.add_argument("--active", metavar="STATE", help="highlight this state (a full path, e.g. transfer.signal)")
-    parser.add_argument("--out", type=Path, help="write to this file instead of standard output")
+    parser.add_argument("--out", type=output_file, help="write to this file instead of standard output")
     parser.set_defaults(handler=handle)
 
 

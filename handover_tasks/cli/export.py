@@ -10,7 +10,7 @@ import argparse
 from pathlib import Path
 
 from fsmcore.checks import require_one_of
-from handover_tasks.cli.common import deliver, report_written, task_or_all, write_files
+from handover_tasks.cli.common import deliver, output_file, report_written, task_or_all, write_files
 from handover_tasks.sequence_files import export
 from handover_tasks.tasks import TASKS
 
@@ -21,7 +21,7 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         "export", help="write a shipped task's sequence as a YAML sequence file", description=__doc__.splitlines()[0]
     )
     task_or_all(parser, "write every shipped task into DIR as TASK.yaml")
-    parser.add_argument("--out", type=Path, help="write to this file instead of standard output")
+    parser.add_argument("--out", type=output_file, help="write to this file instead of standard output")
     parser.set_defaults(handler=handle)
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from handover_tasks.cli.common import InputError, report_written
+from handover_tasks.cli.common import InputError, output_file, report_written
 from handover_tasks.logs import export_mcap
 from handover_tasks.run_folder import RunFolderError, load_run
 
@@ -16,7 +16,7 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         "export-mcap", help="write a run's folder as an MCAP log", description=__doc__.splitlines()[0]
     )
     parser.add_argument("run", type=Path, metavar="RUN_DIR", help="a folder 'handover run --out' wrote")
-    parser.add_argument("--out", type=Path, metavar="FILE", help="the log (default RUN_DIR/run.mcap)")
+    parser.add_argument("--out", type=output_file, metavar="FILE", help="the log (default RUN_DIR/run.mcap)")
     parser.set_defaults(handler=handle)
 
 

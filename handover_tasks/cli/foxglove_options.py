@@ -7,25 +7,14 @@ import contextlib
 from pathlib import Path
 
 from fsmcore.episode.runner import TickObserver
-from handover_tasks.cli.common import InputError, positive_float
+from handover_tasks.cli.common import InputError, number_in, output_file, port
 from handover_tasks.logs import DEFAULT_PORT, FoxgloveRecorder, LiveServerError
-
-
-def port(text: str) -> int:
-    """A TCP port, 0 (any free one) to 65535."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a port number 0..65535, got {text!r}") from None
-    if not 0 <= value <= 65535:
-        raise argparse.ArgumentTypeError(f"must be a port number 0..65535, got {text!r}")
-    return value
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add ``--mcap``, ``--live-foxglove`` and ``--live-speed`` to ``parser``."""
     parser.add_argument(
-        "--mcap", type=Path, metavar="FILE", help="log the run as FILE.mcap for Foxglove and PlotJuggler"
+        "--mcap", type=output_file, metavar="FILE", help="log the run as FILE.mcap for Foxglove and PlotJuggler"
     )
     parser.add_argument(
         "--live-foxglove",
@@ -36,7 +25,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help=f"serve the run live to Foxglove on ws://127.0.0.1:PORT (default {DEFAULT_PORT}), paced in real time",
     )
     parser.add_argument(
-        "--live-speed", type=positive_float, default=1.0, help="simulated seconds per wall second live (default 1)"
+        "--live-speed",
+        type=number_in(0.0, 1000.0),
+        default=1.0,
+        help="simulated seconds per wall second live (default 1)",
     )
 
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from handover_tasks.cli.common import InputError, deliver
+from handover_tasks.cli.common import InputError, deliver, output_file
 from handover_tasks.reporting import png_bytes, report_figure, report_page, text_table
 from handover_tasks.run_folder import RunFolderError, load_run
 
@@ -24,7 +24,9 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         "report", help="draw a run's figure, or compare the metrics of runs", description=__doc__.splitlines()[0]
     )
     parser.add_argument("runs", type=Path, nargs="+", metavar="RUN_DIR", help="folders 'handover run --out' wrote")
-    parser.add_argument("--out", type=Path, metavar="FILE", help="the figure: FILE.png or FILE.html (one run only)")
+    parser.add_argument(
+        "--out", type=output_file, metavar="FILE", help="the figure: FILE.png or FILE.html (one run only)"
+    )
     parser.set_defaults(handler=handle)
 
 

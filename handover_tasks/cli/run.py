@@ -17,6 +17,7 @@ from fsmcore.checks import require_one_of
 from fsmcore.control.propulsion import PROPULSIONS
 from fsmcore.engine.interfaces import LatchChange
 from fsmcore.engine.registry import registered_backends
+from fsmcore.episode.monitors import HandForceLimit, invariants
 from fsmcore.episode.runner import EpisodeResult
 from fsmcore.episode.trace import Trace
 from fsmcore.machine.context import Thresholds
@@ -29,9 +30,15 @@ from handover_tasks.cli.common import (
     InputError,
     fraction,
     listed,
+    name_text,
     nonnegative_int,
-    positive_float,
+    number_in,
+    output_file,
+    output_folder,
+    whole_in,
 )
+from handover_tasks.interrupt import EXIT_INTERRUPTED, Interruption
+from handover_tasks.outputs import RunFolderWriter, check_file
 from handover_tasks.participants import make_hand_source
 from handover_tasks.run_settings import RunSettings
 from handover_tasks.sequence_files import load
@@ -45,12 +52,16 @@ DETAILED = frozenset({"move", "timeout", "abort", *LatchChange})
 DEFAULT_BEHAVIOR = HandoverRun.behavior
 
 
+STIFFNESS = number_in(0.0, 1e6)
+"""Each of ``--stiffness``'s two gains: above zero, at most 1e6 (N/m or N m/rad)."""
+
+
 def stiffness_pair(text: str) -> tuple[float, float]:
     """``LINEAR,ANGULAR`` stiffness (N/m, N m/rad), both positive."""
     parts = text.split(",")
     if len(parts) != 2:
         raise argparse.ArgumentTypeError(f"must be LINEAR,ANGULAR (e.g. 200,20), got {text!r}")
-    linear, angular = (positive_float(part) for part in parts)
+    linear, angular = (STIFFNESS(part) for part in parts)
     return linear, angular
 
 
@@ -63,32 +74,35 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     parser.add_argument("--task", help=f"{listed(TASKS, DEFAULT_TASK)}; with --sequence, overrides its task")
     parser.add_argument("--sequence", type=Path, metavar="FILE", help="run this sequence file (docs/declaring.md)")
     parser.add_argument(
-        "--live-diagram", type=Path, metavar="FILE", help="redraw the state diagram here (.mmd .dot .svg .png)"
+        "--live-diagram", type=output_file, metavar="FILE", help="redraw the state diagram here (.mmd .dot .svg .png)"
     )
     parser.add_argument("--backend", default="mujoco", help="physics backend (default mujoco); see 'handover list'")
     parser.add_argument("--behavior", default=DEFAULT_BEHAVIOR, help=listed(BEHAVIORS, DEFAULT_BEHAVIOR))
     parser.add_argument(
         "--participant",
+        type=name_text,
         help="scripted person (default: the task's; see 'handover list'), replay:FILE or leap[:URL] (live tracker)",
     )
     parser.add_argument("--tracker-calibration", type=Path, help="JSON calibration of a live tracker (docs/person.md)")
     parser.add_argument("--seed", type=nonnegative_int, default=0, help="draws the participant (default 0)")
-    parser.add_argument("--out", type=Path, help="output folder (default runs/TASK-BEHAVIOR-PARTICIPANT-seedN)")
+    parser.add_argument(
+        "--out", type=output_folder, help="output folder (default runs/TASK-BEHAVIOR-PARTICIPANT-seedN)"
+    )
     parser.add_argument(
         "--alpha",
-        type=positive_float,
+        type=number_in(0.0, 1000.0, "m/s"),
         help=f"release speed threshold, m/s (default {defaults.alpha})",
     )
     parser.add_argument("--beta", type=fraction, help=f"grasp aperture threshold, 0..1 (default {defaults.beta})")
     parser.add_argument("--stiffness", type=stiffness_pair, help="override k_D: LINEAR,ANGULAR (N/m, N m/rad)")
-    parser.add_argument("--damping-ratio", type=positive_float, help="override the damping ratio (default 1)")
+    parser.add_argument("--damping-ratio", type=number_in(0.0, 100.0), help="override the damping ratio (default 1)")
     parser.add_argument(
         "--wait-timeout",
-        type=positive_float,
+        type=number_in(0.0, 3600.0, "s"),
         help="seconds the robot waits for the person (default 20; shipped tasks only)",
     )
     parser.add_argument(
-        "--retries", type=nonnegative_int, help="failed grasp checks retried (default 3; shipped tasks only)"
+        "--retries", type=whole_in(0, 1000), help="failed grasp checks retried (default 3; shipped tasks only)"
     )
     parser.add_argument(
         "--release-rule",
@@ -177,23 +191,40 @@ def format_outcome(result: EpisodeResult) -> str:
     )
 
 
+def check_outputs(arguments: argparse.Namespace, out: Path) -> RunFolderWriter:
+    """Every output location of the run, checked before it starts; the run folder's writer.
+
+    Raises:
+        OutputError: naming the option whose location cannot be written.
+    """
+    for option in ("video", "live_diagram", "mcap"):
+        path = getattr(arguments, option)
+        if path is not None:
+            check_file(path, "--" + option.replace("_", "-"))
+    return RunFolderWriter(out)
+
+
 def handle(arguments: argparse.Namespace) -> int:
-    """Run the handover; exit 0 on success, 1 otherwise."""
+    """Run the handover; exit 0 on success, 1 otherwise, 130 after SIGINT (the run ends aborted, files written)."""
     run = run_choices(arguments)
-    observers = [_live_diagram(run, arguments.live_diagram)] if arguments.live_diagram else []
-    source = make_hand_source(run.participant_name, arguments.tracker_calibration, run.task)
     name = run.compiled.sequence.name
     label = run.participant_name.partition(":")[0]
     out = arguments.out or Path("runs") / f"{name}-{run.behavior}-{label}-seed{run.seed}"
-    with contextlib.ExitStack() as stack:
-        chosen = [*observers, *viewing.observers(arguments, stack), *foxglove_options.observers(arguments, stack)]
-        result = run_handover(run, source, chosen)
-    if not arguments.quiet:
-        print(f"{name} · {run.backend} · {run.behavior} · {run.participant_name} · seed {run.seed}")
-        print("\n".join(format_timeline(result.trace)))
-    print(format_outcome(result))
-    paths = write_outputs(run, result, out)
+    with check_outputs(arguments, out) as folder, Interruption() as interruption:
+        observers = [_live_diagram(run, arguments.live_diagram)] if arguments.live_diagram else []
+        source = make_hand_source(run.participant_name, arguments.tracker_calibration, run.task)
+        monitors = (HandForceLimit(), *invariants(run.compiled), interruption)
+        with contextlib.ExitStack() as stack:
+            chosen = [*observers, *viewing.observers(arguments, stack), *foxglove_options.observers(arguments, stack)]
+            result = run_handover(run, source, chosen, monitors)
+        if not arguments.quiet:
+            print(f"{name} · {run.backend} · {run.behavior} · {run.participant_name} · seed {run.seed}")
+            print("\n".join(format_timeline(result.trace)))
+        print(format_outcome(result))
+        paths = folder.commit(lambda staged: write_outputs(run, result, staged))
     if not arguments.quiet:
         logged = [path for path in (arguments.video, arguments.mcap) if path is not None]
         print("wrote " + ", ".join(str(path) for path in [*paths, *logged]))
+    if interruption.interrupted:
+        return EXIT_INTERRUPTED
     return EXIT_SUCCESS if result.success else EXIT_NOT_SUCCESS

@@ -17,9 +17,11 @@ from handover_tasks.cli.common import (
     EXIT_SUCCESS,
     InputError,
     nonnegative_int,
-    nonnegative_seconds,
-    positive_int,
+    number_in,
+    output_folder,
+    port,
     report_written,
+    whole_in,
 )
 from handover_tasks.study.database import FILE_NAME, StudyDatabase, StudyDatabaseError, open_study
 from handover_tasks.study.export import FORMATS, export
@@ -31,6 +33,8 @@ from handover_tasks.study.simulate import simulate
 from handover_tasks.study.web import DEFAULT_PORT, WebQuestionnaire, WebQuestionnaireError
 
 QUESTIONNAIRES = ("terminal", "web")
+PRACTICE = number_in(0.0, 3600.0, "s", from_low=True)
+"""``--practice-seconds``: zero to an hour."""
 
 
 def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -51,12 +55,8 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         choices=QUESTIONNAIRES,
         help="where the participant answers (default terminal for a live person; a replay asks only when given)",
     )
-    run.add_argument(
-        "--port", type=nonnegative_int, default=DEFAULT_PORT, help=f"web page port (default {DEFAULT_PORT})"
-    )
-    run.add_argument(
-        "--practice-seconds", type=nonnegative_seconds, help="free practice before the rounds (default: protocol's)"
-    )
+    run.add_argument("--port", type=port, default=DEFAULT_PORT, help=f"web page port (default {DEFAULT_PORT})")
+    run.add_argument("--practice-seconds", type=PRACTICE, help="free practice before the rounds (default: protocol's)")
     run.add_argument(
         "--resume", action="store_true", help="continue an enrolled participant at the first unfinished round"
     )
@@ -71,22 +71,22 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
 
     simulate = commands.add_parser("simulate", help="run a whole study of simulated participants (P01 is person:1)")
     _study_dir(simulate)
-    simulate.add_argument("--participants", type=positive_int, required=True, help="how many")
-    simulate.add_argument("--first", type=positive_int, default=1, help="number of the first participant (default 1)")
+    simulate.add_argument("--participants", type=whole_in(1, 10_000), required=True, help="how many")
     simulate.add_argument(
-        "--practice-seconds", type=nonnegative_seconds, default=0.0, help="each one's practice (default 0)"
+        "--first", type=whole_in(1, 1_000_000), default=1, help="number of the first participant (default 1)"
     )
+    simulate.add_argument("--practice-seconds", type=PRACTICE, default=0.0, help="each one's practice (default 0)")
     simulate.set_defaults(handler=_simulate)
 
     analyze = commands.add_parser("analyze", help="Table I, Fig. 4, paired comparisons, H1 and H2: report.md")
     analyze.add_argument("study_dir", type=Path, metavar="DIR", help="the study folder")
-    analyze.add_argument("--out", type=Path, help="report folder (default DIR/analysis)")
+    analyze.add_argument("--out", type=output_folder, help="report folder (default DIR/analysis)")
     analyze.set_defaults(handler=_analyze)
 
     export = commands.add_parser("export", help="tidy rounds and answers tables for R or pandas")
     export.add_argument("study_dir", type=Path, metavar="DIR", help="the study folder")
     export.add_argument("--format", choices=FORMATS, default="csv", help="csv (default) or parquet")
-    export.add_argument("--out", type=Path, help="folder (default DIR/export)")
+    export.add_argument("--out", type=output_folder, help="folder (default DIR/export)")
     export.set_defaults(handler=_export)
 
 

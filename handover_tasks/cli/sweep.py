@@ -20,8 +20,9 @@ from handover_tasks.cli.common import (
     EXIT_NOT_SUCCESS,
     EXIT_SUCCESS,
     InputError,
-    positive_float,
-    positive_int,
+    number_in,
+    output_folder,
+    whole_in,
 )
 
 # handover_tasks.sweeps is imported by the handlers: Dask, pyarrow and matplotlib take seconds to import,
@@ -54,13 +55,17 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
 def _run_parser(kind: type[argparse.ArgumentParser]) -> argparse.ArgumentParser:
     parser = kind(prog="handover sweep", description="Run every episode of SPEC.yaml that DIR does not have yet.")
     parser.add_argument("spec", type=Path, metavar="SPEC.yaml", help="the sweep spec (docs/sweeps.md)")
-    parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="the sweep's folder: DIR/episodes/")
+    parser.add_argument(
+        "--out", type=output_folder, required=True, metavar="DIR", help="the sweep's folder: DIR/episodes/"
+    )
     where = parser.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=positive_int, metavar="N", help="local worker processes (default 1 per core)")
+    where.add_argument(
+        "--workers", type=whole_in(1, 256), metavar="N", help="local worker processes (default 1 per core)"
+    )
     where.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="a running 'dask scheduler' instead")
     parser.add_argument(
         "--connect-timeout",
-        type=positive_float,
+        type=number_in(0.0, 3600.0, "s"),
         default=10.0,
         metavar="SECONDS",
         help="to reach the scheduler and find a worker (default 10)",
@@ -73,7 +78,7 @@ def _report_parser(kind: type[argparse.ArgumentParser]) -> argparse.ArgumentPars
     parser = kind(prog="handover sweep report", description="Success rates, causes and metrics of a sweep, by group.")
     parser.add_argument("folder", type=Path, metavar="DIR", help="a sweep's folder (its --out)")
     parser.add_argument("--by", default="", metavar="COLUMN,...", help="group by these columns (default: one group)")
-    parser.add_argument("--plots", type=Path, metavar="FOLDER", help="where the PNGs go (default DIR/report)")
+    parser.add_argument("--plots", type=output_folder, metavar="FOLDER", help="where the PNGs go (default DIR/report)")
     return parser
 
 

@@ -26,14 +26,20 @@ from handover_tasks.cli.common import (
     EXIT_SUCCESS,
     InputError,
     listed,
-    nonzero_float,
-    positive_float,
+    magnitude_in,
+    number_in,
+    output_file,
+    output_folder,
 )
 from handover_tasks.impedance_metrics import BehaviorMetrics, behavior_metrics
 from handover_tasks.impedance_report import describe, summary, write_report
 from handover_tasks.impedance_validation import AXES, ValidationSetup, run_validation
 
 BOTH = "both"
+
+
+MAX_TICKS = 1_000_000
+"""The most control ticks of one push: beyond it the command runs for hours."""
 
 
 def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -46,21 +52,27 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     parser.add_argument("--backend", default="mujoco", help="physics backend (default mujoco); see 'handover list'")
     parser.add_argument("--behavior", default=BOTH, help=listed([*BEHAVIORS, BOTH], BOTH))
     parser.add_argument(
-        "--force", type=nonzero_float, default=5.0, help="push, N (N m on an angle); sign gives the way (default 5)"
+        "--force",
+        type=magnitude_in(1e-3, 1e6, "N"),
+        default=5.0,
+        help="push, N (N m on an angle); sign gives the way (default 5)",
     )
     parser.add_argument("--axis", default="x", help=f"pushed axis: {', '.join(AXES)} (default x)")
     parser.add_argument(
-        "--duration", type=positive_float, default=8.0, help="seconds the push lasts; watched as long after (default 8)"
+        "--duration",
+        type=number_in(0.1, 600.0, "s"),
+        default=8.0,
+        help="seconds the push lasts; watched as long after (default 8)",
     )
-    parser.add_argument("--out", type=Path, help="output folder (default runs/validate-impedance-AXIS[-MODE])")
-    parser.add_argument("--figure", type=Path, help="write the figure here instead of OUT/fig2.png")
+    parser.add_argument("--out", type=output_folder, help="output folder (default runs/validate-impedance-AXIS[-MODE])")
+    parser.add_argument("--figure", type=output_file, help="write the figure here instead of OUT/fig2.png")
     parser.add_argument("--whole-body", action="store_true", help="free the arm: whole-body impedance control")
     parser.add_argument(
         "--propulsion", default="ideal", help="ideal (default: the paper's, unlimited) or astrobee (its nozzles)"
     )
     parser.add_argument(
         "--control-rate",
-        type=positive_float,
+        type=number_in(1.0, 10000.0, "Hz", from_low=True),
         default=ASTROBEE_CONTROL_RATE,
         help=f"Hz the law is evaluated at, 1000 / a whole number (default {ASTROBEE_CONTROL_RATE:g}, "
         "Astrobee's GNC rate)",
@@ -116,6 +128,12 @@ def format_metrics(name: str, metrics: BehaviorMetrics) -> str:
 
 def handle(arguments: argparse.Namespace) -> int:
     """Run the pushes, print the table, write the outputs; exit 0 when every bound holds."""
+    ticks = 2.0 * arguments.duration * arguments.control_rate  # the push, then as long again watched
+    if ticks > MAX_TICKS:
+        raise InputError(
+            f"--duration {arguments.duration:g} s at --control-rate {arguments.control_rate:g} Hz is {ticks:.3g} "
+            f"control ticks; at most {MAX_TICKS} (shorten the push or lower the rate)"
+        )
     setups = _setups(arguments)
     records = [run_validation(setup) for setup in setups]
     metrics = [None if record.instability is not None else behavior_metrics(record) for record in records]

@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-from pathlib import Path
 
 from fsmcore.engine.view import display_available
 from fsmcore.episode.runner import TickObserver
-from handover_tasks.cli.common import InputError, positive_float
+from handover_tasks.cli.common import InputError, number_in, output_file
 from handover_tasks.viewing import VIDEO_SUFFIXES, LiveWindow, VideoRecorder
 
 
@@ -18,10 +17,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--view", action="store_true", help="watch the episode in the engine's interactive viewer, in real time"
     )
     parser.add_argument(
-        "--video", type=Path, help=f"save the episode: {', '.join(VIDEO_SUFFIXES)} (.png: a strip of key frames)"
+        "--video", type=output_file, help=f"save the episode: {', '.join(VIDEO_SUFFIXES)} (.png: a strip of key frames)"
     )
     parser.add_argument(
-        "--video-speed", type=positive_float, default=1.0, help="simulated seconds per video second (default 1)"
+        "--video-speed",
+        type=number_in(0.01, 1000.0, from_low=True),
+        default=1.0,
+        help="simulated seconds per video second (default 1)",
     )
 
 

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import NoReturn
 
 from handover_tasks.cli import run as run_command
-from handover_tasks.cli.common import InputError, fraction, nonnegative_int, positive_float
+from handover_tasks.cli.common import InputError, numeric_kind
 from handover_tasks.participants.sources import REPLAY, is_live
 from handover_tasks.session import HandoverRun
 
@@ -94,8 +94,8 @@ OPTIONS: Mapping[str, Option] = {
     name: Option(
         name,
         switch=action.nargs == 0,
-        whole=action.type is nonnegative_int,
-        real=action.type in (positive_float, fraction),
+        whole=numeric_kind(action.type) == "whole",
+        real=numeric_kind(action.type) == "real",
         path=action.type is Path,
     )
     for action in _PARSER._actions

@@ -208,6 +208,9 @@ class _Reader:
                 self.problem(node, subject, f"a grid lists the values of {option.name!r}; ranges are for whole numbers")
                 return []
             low, high = bounds
+            if high - low + 1 > MAX_EPISODES:
+                self.problem(node, subject, f"the range of {option.name!r} has more than {MAX_EPISODES} values")
+                return []
             return [_Value(number) for number in range(int(low), int(high) + 1)]
         values = [self.value(item, option, subject) for item in self.items(node, subject)]
         if isinstance(node, yaml.SequenceNode) and not node.value:

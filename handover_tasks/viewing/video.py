@@ -1,8 +1,10 @@
 """Record an episode as an animated GIF or WebP, an MP4, or a strip of its key frames.
 
 Frames are rendered offscreen through ``fsmcore.engine.view`` (on the CPU where no
-GPU is) and captioned with the simulated time and the state. The file kind
-follows the suffix:
+GPU is) and captioned with the simulated time and the state. They are streamed to
+disk as they are rendered (to ffmpeg for MP4; PNG-compressed into a temporary file
+for the others), so a long or slow video does not grow the process's memory; an
+animation has at most ``MAX_FRAMES``. The file kind follows the suffix:
 
 * ``.gif`` / ``.webp``: an animation, one frame every ``speed / fps`` simulated
   seconds, played at ``fps`` (Pillow writes both);
@@ -16,6 +18,10 @@ from __future__ import annotations
 
 import importlib
 import importlib.util
+import io
+import itertools
+import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -24,11 +30,14 @@ from PIL import Image, ImageDraw, ImageFont
 
 from fsmcore.checks import require_positive_finite
 from fsmcore.engine.view import Camera, FrameRenderer, Pixels, frame_renderer
+from fsmcore.episode.runner import RunConfig
 from fsmcore.errors import HandoverError
 from fsmcore.machine.context import Episode
 from handover_tasks.viewing.camera import scene_camera
 
 VIDEO_SUFFIXES = (".gif", ".webp", ".mp4", ".png")
+MAX_FRAMES = 25_000
+"""The most frames of an animation (40 minutes at 10 fps): a slower ``speed`` over a whole time budget is refused."""
 STRIP_COLUMNS = 4
 _CAPTION_HEIGHT = 22
 
@@ -68,6 +77,33 @@ def _strip(images: list[Image.Image]) -> Image.Image:
     return sheet
 
 
+class _FrameSpool:
+    """Rendered frames kept on disk (PNG-compressed, in a temporary file), not in memory, until written."""
+
+    def __init__(self) -> None:
+        self._file = tempfile.TemporaryFile()  # noqa: SIM115 (open for the recording's life; close() deletes it)
+        self._spans: list[tuple[int, int]] = []
+
+    def __len__(self) -> int:
+        return len(self._spans)
+
+    def append(self, image: Image.Image) -> None:
+        """Compress ``image`` onto the end of the spool."""
+        start = self._file.seek(0, io.SEEK_END)
+        image.save(self._file, format="PNG", compress_level=1)
+        self._spans.append((start, self._file.tell() - start))
+
+    def images(self) -> Iterator[Image.Image]:
+        """Each frame in order, read back one at a time."""
+        for start, length in self._spans:
+            self._file.seek(start)
+            yield Image.open(io.BytesIO(self._file.read(length)))
+
+    def close(self) -> None:
+        """Delete the spool."""
+        self._file.close()
+
+
 class VideoRecorder:
     """Renders frames of an episode while it runs and writes them on ``close``.
 
@@ -77,6 +113,11 @@ class VideoRecorder:
         speed: simulated seconds per second of animation (2 plays the episode twice as fast).
         size: width and height of each frame (pixels).
         camera: where the frames are seen from (default: ``scene_camera``).
+        longest: the longest episode recorded (s simulated; the run's time budget): with ``speed``
+            and ``fps``, it bounds the number of frames by ``MAX_FRAMES``.
+
+    Raises:
+        VideoError: for an unknown suffix, a rate or speed that is not a positive number, or too many frames.
     """
 
     def __init__(
@@ -87,16 +128,24 @@ class VideoRecorder:
         speed: float = 1.0,
         size: tuple[int, int] = (640, 360),
         camera: Camera | None = None,
+        longest: float = RunConfig().time_budget,
     ) -> None:
         check_video_path(path)
         require_positive_finite(fps, "fps", error=VideoError)
         require_positive_finite(speed, "speed", error=VideoError)
+        if path.suffix.lower() != ".png" and longest * fps / speed > MAX_FRAMES:
+            fastest = longest * fps / MAX_FRAMES
+            raise VideoError(
+                f"a video speed of {speed:g} would need up to {longest * fps / speed:.3g} frames for a {longest:g} s "
+                f"episode (at most {MAX_FRAMES}); use a speed of at least {fastest:g}"
+            )
         self.path = path
         self.fps = fps
         self.interval = speed / fps
         self.size = size
         self.camera = camera or scene_camera()
-        self.frames: list[Image.Image] = []
+        self.frames = _FrameSpool()
+        self._mp4: Any = None
         self._renderer: FrameRenderer | None = None
         self._next = 0.0
         self._state = ""
@@ -117,31 +166,42 @@ class VideoRecorder:
             return
         signal = "  ·  flashlight on" if episode.robot.plant.signal_level() > 0.0 else ""
         text = f"t = {episode.now:6.2f} s   {episode.state}{signal}"
-        self.frames.append(_caption(self._renderer.render(), text, self._font))
+        image = _caption(self._renderer.render(), text, self._font)
+        if self.path.suffix.lower() == ".mp4":
+            self._send_mp4(image)
+        else:
+            self.frames.append(image)
         self._next += self.interval
 
     def close(self) -> None:
-        """Write the file (nothing when no tick was seen) and release the renderer."""
+        """Write the file (nothing when no tick was seen) and release the renderer and the spool."""
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
-        if not self.frames:
-            return
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        suffix = self.path.suffix.lower()
-        if suffix == ".png":
-            _strip(self.frames).save(self.path)
-        elif suffix == ".mp4":
-            self._write_mp4()
-        else:
-            duration = round(1000.0 / self.fps)
-            first, *rest = self.frames
-            first.save(self.path, save_all=True, append_images=rest, duration=duration, loop=0)
+        try:
+            if self._mp4 is not None:
+                self._mp4.close()
+                self._mp4 = None
+            elif len(self.frames):
+                self._write_animation()
+        finally:
+            self.frames.close()
 
-    def _write_mp4(self) -> None:
-        ffmpeg: Any = importlib.import_module("imageio_ffmpeg")
-        writer = ffmpeg.write_frames(str(self.path), self.size, fps=self.fps, macro_block_size=8, quality=7)
-        writer.send(None)
-        for image in self.frames:
-            writer.send(np.ascontiguousarray(np.asarray(image.convert("RGB"))))
-        writer.close()
+    def _write_animation(self) -> None:
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        if self.strip:
+            _strip(list(self.frames.images())).save(self.path)
+            return
+        first = next(self.frames.images())
+        rest = itertools.islice(self.frames.images(), 1, None)
+        duration = round(1000.0 / self.fps)
+        first.save(self.path, save_all=True, append_images=rest, duration=duration, loop=0)
+
+    def _send_mp4(self, image: Image.Image) -> None:
+        """Stream ``image`` to ffmpeg, starting the encoder at the first frame."""
+        if self._mp4 is None:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            ffmpeg: Any = importlib.import_module("imageio_ffmpeg")
+            self._mp4 = ffmpeg.write_frames(str(self.path), self.size, fps=self.fps, macro_block_size=8, quality=7)
+            self._mp4.send(None)
+        self._mp4.send(np.ascontiguousarray(np.asarray(image.convert("RGB"))))

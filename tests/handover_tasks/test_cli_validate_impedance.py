@@ -79,9 +79,9 @@ def test_a_push_through_the_rpy_singularity_ends_with_the_reason(
         (["--behavior", "floppy"], "unknown behavior 'floppy'; valid behaviors: both, compliant, rigid"),
         (["--axis", "w"], "unknown axis 'w'; valid axes: pitch, roll, x, y, yaw, z"),
         (["--backend", "havok"], "unknown backend 'havok'; valid backends: mujoco"),
-        (["--force", "0"], "argument --force: must be a finite non-zero number, got '0'"),
-        (["--force", "inf"], "argument --force: must be a finite non-zero number, got 'inf'"),
-        (["--duration", "-2"], "argument --duration: must be a positive finite number, got '-2'"),
+        (["--force", "0"], "argument --force: must be a number of size 0.001 to 1e+06 N (either sign), got '0'"),
+        (["--force", "inf"], "argument --force: must be a number of size 0.001 to 1e+06 N (either sign), got 'inf'"),
+        (["--duration", "-2"], "argument --duration: must be a number above 0.1 up to 600 s, got '-2'"),
         (["--control-rate", "300"], "--control-rate: control rate 300 Hz is not a whole number of 1 ms physics"),
     ],
 )

@@ -107,7 +107,7 @@ def test_a_bad_spec_exits_2_with_one_line_per_problem_before_anything_runs(
     expected = [
         "1: options: unknown parameter 'wait_timeout' (did you mean 'wait-timeout'?)",
         "3: grid: unknown task 'flying'; valid tasks: collaborative, human-to-robot, robot-to-human",
-        "4: grid: argument --alpha: must be a positive finite number, got '-1'",
+        "4: grid: argument --alpha: must be a number above 0 up to 1000 m/s, got '-1'",
         "5: grid: 'beta' has no values; give a list of one or more",
         "8: episodes[0]: unknown behavior 'squishy'; valid behaviors: compliant, rigid",
         "8: episodes[0]: argument --beta: must be a number between 0 and 1 (exclusive), got '1.5'",
