@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from abc import abstractmethod
 
+import numpy as np
 from typing_extensions import override
 
 from backends.model import hand_joint_targets
@@ -21,9 +22,32 @@ from fsmcore.engine.interfaces import Hand, HandCommand
 from fsmcore.engine.scene import HandSpec
 from fsmcore.geometry import Pose, Vector
 
+HAND_REACH = 2.0
+"""How far (m) from its rest position the hand's target may be: further than any arm reaches. A source
+that asks for more (a tracker's frame of 1e300 mm, a recording in the wrong unit) has its target clamped
+onto this sphere, so the servos never get set-points the engine refuses (MuJoCo zeroes every actuator
+for a control above 1e10)."""
+
 _SHARE_FLOOR = 1.0 / 3.0
 """Each slide's share of the budget is never below what this fraction of the budget, on every axis, would give:
 a hand moving freely along one axis can still correct the others within the tick."""
+
+
+def reachable(target: Pose, rest: Pose, current: Pose) -> Pose:
+    """``target`` within ``HAND_REACH`` of ``rest``; a non-finite position or orientation keeps ``current``'s."""
+    position, quaternion = target.position, target.quaternion
+    if not np.all(np.isfinite(position)):
+        position = current.position
+    offset = position - rest.position
+    largest = float(np.max(np.abs(offset)))
+    if largest > HAND_REACH / 2.0:  # scaled first, so that the length of a 1e300 m offset does not overflow
+        direction = offset / largest
+        distance = largest * float(np.linalg.norm(direction))
+        if distance > HAND_REACH:
+            position = rest.position + direction * (HAND_REACH / float(np.linalg.norm(direction)))
+    if not np.all(np.isfinite(quaternion)) or not float(np.linalg.norm(quaternion)) > 1e-9:
+        quaternion = current.quaternion
+    return Pose(position, quaternion)
 
 
 def slide_limits(demand: Vector, budget: float) -> list[float]:
@@ -55,14 +79,15 @@ class ServoHand(Hand):
     @override
     def command(self, command: HandCommand) -> None:
         spec = self._spec
-        self._closure_command = min(max(float(command.closure), 0.0), 1.0)
+        current = self.pose()
+        target = reachable(command.pose, self._rest, current)
+        if math.isfinite(command.closure):  # a NaN closure keeps the fingers as they were
+            self._closure_command = min(max(float(command.closure), 0.0), 1.0)
         opening = (1.0 - self._closure_command) * spec.pad_travel
         budget = spec.max_force if command.force is None else min(command.force, spec.max_force)
-        demand = spec.position_gain * (command.pose.position - self.pose().position)
+        demand = spec.position_gain * (target.position - current.position)
         demand -= spec.position_damping * self.twist().linear
-        self._set_targets(
-            [*hand_joint_targets(command.pose, self._rest), opening, opening], slide_limits(demand, budget)
-        )
+        self._set_targets([*hand_joint_targets(target, self._rest), opening, opening], slide_limits(demand, budget))
 
     def commanded_closure(self) -> float:
         """The finger closure last commanded: the hand squeezes while it is above 0."""

@@ -58,6 +58,15 @@ def _name_id(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str) -> int:
     return index
 
 
+_UNSTABLE_WARNINGS = (
+    (mujoco.mjtWarning.mjWARN_BADQACC, "a bad acceleration and reset the state"),
+    (mujoco.mjtWarning.mjWARN_BADQPOS, "a bad joint position and reset the state"),
+    (mujoco.mjtWarning.mjWARN_BADQVEL, "a bad joint velocity and reset the state"),
+    (mujoco.mjtWarning.mjWARN_BADCTRL, "a bad control and zeroed every actuator"),
+)
+"""MuJoCo's warnings (``data.warning`` counters) after which the state is not the physics any more."""
+
+
 class MujocoFreeFlyer(FreeFlyer):
     """The robot's body, arm and flashlight, read from and commanded through ``MjData``."""
 
@@ -393,8 +402,9 @@ class MujocoWorld(EngineWorld):
 
     @override
     def _engine_warning(self) -> str | None:
-        if self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
-            return f"MuJoCo reported a bad acceleration at t={self.data.time:.3f} s and reset the state"
+        for warning, what in _UNSTABLE_WARNINGS:
+            if self.data.warning[warning].number > 0:
+                return f"MuJoCo reported {what} at t={self.data.time:.3f} s"
         return None
 
     @override

@@ -29,7 +29,6 @@ retried every ``reconnect_interval`` seconds.
 
 from __future__ import annotations
 
-import contextlib
 import enum
 import json
 import logging
@@ -47,11 +46,11 @@ from websockets.sync.client import ClientConnection, connect
 from fsmcore.engine.interfaces import HandCommand
 from fsmcore.episode.hand_source import HandSource, HandSourceError, SceneView
 from fsmcore.geometry import Pose
+from fsmcore.inputs import MAX_LINE_CHARS
 from handover_tasks.participants.leap.calibration import TrackerCalibration
 from handover_tasks.participants.leap.protocol import (
     CLIENT_GREETING,
     DEFAULT_URL,
-    ProtocolError,
     TrackedFrame,
     TrackedHand,
     parse_message,
@@ -73,6 +72,9 @@ class LiveTiming:
     """Pace the episode to the wall clock while no frames come."""
     connect_timeout: float = 3.0
     reconnect_interval: float = 1.0
+    """Wall time before the first retry of a dropped connection; each drop without a frame doubles it ..."""
+    reconnect_max: float = 30.0
+    """... up to this: a server that only sends what the client refuses is not hammered."""
 
 
 class Tracking(enum.Enum):
@@ -149,7 +151,6 @@ class LeapHandSource(HandSource):
         self._queue = _FrameQueue()
         self._stopping = threading.Event()
         self._connection: ClientConnection | None = None
-        self._connections = contextlib.ExitStack()
         self._reader: threading.Thread | None = None
         self._offset: float | None = None
         self._anchored = (0.0, 0.0)
@@ -166,8 +167,9 @@ class LeapHandSource(HandSource):
         self._skipped = 0
 
     def _connect(self) -> ClientConnection:
-        connection = self._connections.enter_context(
-            connect(self.url, open_timeout=self.timing.connect_timeout, close_timeout=1.0)
+        # max_size: a message longer than any frame closes the connection (code 1009) before it is buffered.
+        connection = connect(
+            self.url, open_timeout=self.timing.connect_timeout, close_timeout=1.0, max_size=MAX_LINE_CHARS
         )
         for greeting in CLIENT_GREETING:
             connection.send(json.dumps(greeting))
@@ -194,28 +196,43 @@ class LeapHandSource(HandSource):
     def _read(self) -> None:
         """The reader thread: queue every frame, reconnect after a drop, until ``stop``."""
         connection = self._connection
+        backoff = self.timing.reconnect_interval
         while not self._stopping.is_set():
             if connection is None:
                 try:
                     connection = self._connect()
                 except (OSError, TimeoutError, WebSocketException):
-                    self._stopping.wait(self.timing.reconnect_interval)
+                    self._stopping.wait(backoff)
+                    backoff = min(2.0 * backoff, self.timing.reconnect_max)
                     continue
                 self._connection = connection
                 self._queue.set_connected(True)
                 LOG.info("reconnected to the hand tracker at %s", self.url)
+            received = self._queue.received
             try:
                 for message in connection:
                     self._receive(message)
-            except (ConnectionClosed, OSError):
+            except (ConnectionClosed, OSError, WebSocketException):
                 pass
+            finally:
+                connection.close()  # one connection at a time: nothing of a dropped one is kept
             self._queue.set_connected(False)
             connection = None
+            if self._queue.received > received:
+                backoff = self.timing.reconnect_interval
+            else:  # dropped without a frame (refused messages, a server that hangs up): wait longer each time
+                self._stopping.wait(backoff)
+                backoff = min(2.0 * backoff, self.timing.reconnect_max)
 
     def _receive(self, message: str | bytes) -> None:
+        """Queue the frame in ``message``; a message that is not one is counted and skipped.
+
+        Any exception is caught here, not only ``ProtocolError``: this runs on the reader thread,
+        and a reader that died would leave every later frame unread.
+        """
         try:
             frame = parse_message(message)
-        except ProtocolError as error:
+        except Exception as error:
             if self._queue.malformed == 0:
                 LOG.warning("ignoring a malformed message from the hand tracker: %s", error)
             self._queue.malformed += 1
@@ -269,10 +286,14 @@ class LeapHandSource(HandSource):
                         self._anchor(head, now)
                     used = self._catch_up(now) or used
                     frames = queue.frames
+                    stale = False
                     while frames and frames[0][0] == self._stream and self._frame_time(frames[0][1]) <= now:
-                        self._current = frames.popleft()[1]
+                        previous, self._current = self._current, frames.popleft()[1]
+                        # A device clock that stands still (or went back, a new stream) stamps no frame after
+                        # now: waiting for one would hold every tick for the whole timeout.
+                        stale = stale or (previous is not None and self._current.timestamp <= previous.timestamp)
                         used = True
-                    if frames:
+                    if frames or stale:
                         return Tracking.TRACKED
                 if not queue.connected:
                     return Tracking.TRACKED if used else Tracking.DISCONNECTED
@@ -332,7 +353,6 @@ class LeapHandSource(HandSource):
             self._connection.close()
         if self._reader is not None:
             self._reader.join(timeout=5.0)
-        self._connections.close()
 
     @override
     def report(self) -> dict[str, object]:
