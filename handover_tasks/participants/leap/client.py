@@ -29,6 +29,7 @@ retried every ``reconnect_interval`` seconds.
 
 from __future__ import annotations
 
+import contextlib
 import enum
 import json
 import logging
@@ -42,9 +43,11 @@ import numpy as np
 from typing_extensions import override
 from websockets.exceptions import ConnectionClosed, WebSocketException
 from websockets.sync.client import ClientConnection, connect
+from websockets.uri import parse_uri
 
 from fsmcore.engine.interfaces import HandCommand
 from fsmcore.episode.hand_source import HandSource, HandSourceError, SceneView
+from fsmcore.errors import ConfigError
 from fsmcore.geometry import Pose
 from fsmcore.inputs import MAX_LINE_CHARS
 from handover_tasks.participants.leap.calibration import TrackerCalibration
@@ -57,6 +60,8 @@ from handover_tasks.participants.leap.protocol import (
 )
 
 LOG = logging.getLogger(__name__)
+HEALTHY_CONNECTION_S = 5.0
+"""A connection that lasted this long (wall s) was a working one: after it drops, retries start afresh."""
 
 
 @dataclass(frozen=True)
@@ -142,6 +147,12 @@ class LeapHandSource(HandSource):
         clock: Callable[[], float] = time.monotonic,
         sleep: Callable[[float], None] = time.sleep,
     ) -> None:
+        try:
+            parse_uri(url)
+        except (ValueError, WebSocketException) as error:
+            raise ConfigError(
+                f"the tracker address {url!r} is not a WebSocket URL ({error}); give ws://HOST:PORT/v6.json"
+            ) from None
         self.url = url
         self.name = f"leap:{url}"
         self.calibration = calibration or TrackerCalibration()
@@ -151,6 +162,7 @@ class LeapHandSource(HandSource):
         self._queue = _FrameQueue()
         self._stopping = threading.Event()
         self._connection: ClientConnection | None = None
+        self._connections = contextlib.ExitStack()
         self._reader: threading.Thread | None = None
         self._offset: float | None = None
         self._anchored = (0.0, 0.0)
@@ -168,8 +180,9 @@ class LeapHandSource(HandSource):
 
     def _connect(self) -> ClientConnection:
         # max_size: a message longer than any frame closes the connection (code 1009) before it is buffered.
-        connection = connect(
-            self.url, open_timeout=self.timing.connect_timeout, close_timeout=1.0, max_size=MAX_LINE_CHARS
+        self._connections.close()  # one connection at a time: nothing of a dropped one is kept
+        connection = self._connections.enter_context(
+            connect(self.url, open_timeout=self.timing.connect_timeout, close_timeout=1.0, max_size=MAX_LINE_CHARS)
         )
         for greeting in CLIENT_GREETING:
             connection.send(json.dumps(greeting))
@@ -208,19 +221,17 @@ class LeapHandSource(HandSource):
                 self._connection = connection
                 self._queue.set_connected(True)
                 LOG.info("reconnected to the hand tracker at %s", self.url)
-            received = self._queue.received
+            opened = self._clock()
             try:
                 for message in connection:
                     self._receive(message)
             except (ConnectionClosed, OSError, WebSocketException):
                 pass
-            finally:
-                connection.close()  # one connection at a time: nothing of a dropped one is kept
             self._queue.set_connected(False)
             connection = None
-            if self._queue.received > received:
+            if self._clock() - opened >= HEALTHY_CONNECTION_S:
                 backoff = self.timing.reconnect_interval
-            else:  # dropped without a frame (refused messages, a server that hangs up): wait longer each time
+            else:  # a connection that drops at once (refused messages, a server that hangs up): wait longer each time
                 self._stopping.wait(backoff)
                 backoff = min(2.0 * backoff, self.timing.reconnect_max)
 
@@ -353,6 +364,7 @@ class LeapHandSource(HandSource):
             self._connection.close()
         if self._reader is not None:
             self._reader.join(timeout=5.0)
+        self._connections.close()
 
     @override
     def report(self) -> dict[str, object]:
