@@ -109,9 +109,11 @@ class RunFolderWriter:
     """
 
     def __init__(self, out: Path, what: str = "--out") -> None:
-        self.out = out
+        self.out = out.absolute()
         self.what = what
-        self.stage = out.with_name(out.name + INCOMPLETE_SUFFIX)
+        if not self.out.name:
+            raise OutputError(f"{what} {out}: a run needs a folder of its own, not the file system's root")
+        self.stage = self.out.with_name(self.out.name + INCOMPLETE_SUFFIX)
         self._lock: IO[str] | None = None
 
     def acquire(self) -> None:

@@ -48,6 +48,8 @@ def nonnegative_int(text: str) -> int:
 
 
 def _output(text: str, check: Callable[[Path, str], None]) -> Path:
+    if not text.strip():
+        raise argparse.ArgumentTypeError("must not be empty; give a path")
     path = Path(text)
     try:
         check(path, "")

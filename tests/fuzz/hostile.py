@@ -68,7 +68,7 @@ def check_message(error: HandoverError, place: str | None = None) -> None:
     message = str(error)
     assert message.strip(), f"{type(error).__name__} with an empty message"
     assert "Traceback" not in message
-    lines = message.splitlines()
+    lines = message.split("\n")  # not splitlines: a quoted input may hold \x1e or \x85
     assert all(line.strip() for line in lines), message
     problems = getattr(error, "problems", ())
     assert problems or len(lines) == 1, message

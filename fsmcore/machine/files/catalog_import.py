@@ -28,6 +28,8 @@ def import_catalog(reference: str, folder: Path | None = None) -> tuple[Catalog 
         return None, f"{reference!r} must be 'package.module:NAME', naming a fsmcore.machine.Catalog"
     try:
         module = _import(module_name, folder)
+    except SystemExit as error:  # sys.exit() in the user's module would end the command as if all were well
+        return None, f"cannot import {module_name!r}: it called sys.exit({error.code!r}) while being imported"
     except Exception as error:  # the user's module: any failure to import it is reported, not raised
         return None, f"cannot import {module_name!r}: {type(error).__name__}: {error}"
     found = getattr(module, attribute, None)
