@@ -42,7 +42,7 @@ from handover_tasks.sweeps.options import OPTIONS, Option, check
 _TOP_KEYS = ("description", "options", "grid", "episodes", "sample")
 _SAMPLE_KEYS = ("count", "seed", "draw")
 _RANGE_KEYS = ("from", "to")
-MAX_EPISODES = 1_000_000
+MAX_EPISODES = 100_000
 """The most episodes one block (a grid or a sample) may name: beyond it a spec is a typo, not a sweep."""
 
 

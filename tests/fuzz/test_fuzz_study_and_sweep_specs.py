@@ -46,13 +46,13 @@ def test_a_study_protocol_is_read_or_refused_at_its_lines(text: str) -> None:
         exhausting("episodes: {value}\n"),
         st.builds(
             lambda count, values: f"sample: {{count: {count}, seed: 0, draw: {{seed: {values}}}}}\n",
-            st.integers(0, 10**12),
+            st.sampled_from([0, 3, 1000, spec.MAX_EPISODES + 1, 10**12]),  # around the bound, not 1e5 draws each
             st.lists(st.integers(0, 9), min_size=1, max_size=3),
         ),
         st.builds(
             lambda seeds, retries: f"grid: {{seed: {{from: 0, to: {seeds}}}, retries: {{from: 0, to: {retries}}}}}\n",
-            st.integers(-5, 10**20),
-            st.integers(-5, 10**4),
+            st.sampled_from([-5, 0, 7, 10**5, 10**6, 10**20]),
+            st.sampled_from([-5, 0, 2]),
         ),
         st.text(max_size=300),
     )
