@@ -24,7 +24,11 @@ and is logged (``logging`` warnings, and ``report`` in the run's summary).
 The handover then waits and times out as for a person who walked away; while
 no frames come the episode is paced by the wall clock, so that the person has
 the robot's timeout in real seconds to come back. A connection that drops is
-retried every ``reconnect_interval`` seconds.
+retried after ``reconnect_interval`` seconds, the wait doubling up to ``reconnect_max``
+while connections drop within ``HEALTHY_CONNECTION_S`` of opening (a server sending only
+messages over the size limit, which close the connection). A message that is not a frame
+is counted and skipped, and a frame stamped no later than the one before it (a device clock
+that stands still or went back) ends a tick's wait at once.
 """
 
 from __future__ import annotations

@@ -72,7 +72,11 @@ class TrackedFrame:
 
 def _vector(hand: dict[str, object], key: str) -> Vector:
     value = hand.get(key)
-    if not isinstance(value, list) or len(value) != 3:
+    if (
+        not isinstance(value, list)
+        or len(value) != 3
+        or not all(isinstance(item, int | float) and not isinstance(item, bool) for item in value)
+    ):
         raise ProtocolError(f"hand field {key!r} must be a list of 3 numbers, got {value!r}")
     array = np.array(value, dtype=float)
     if not np.all(np.isfinite(array)):
