@@ -34,6 +34,7 @@ from handover_tasks.cli.common import (
 from handover_tasks.impedance_metrics import BehaviorMetrics, behavior_metrics
 from handover_tasks.impedance_report import describe, summary, write_report
 from handover_tasks.impedance_validation import AXES, ValidationSetup, run_validation
+from handover_tasks.outputs import check_folder
 
 BOTH = "both"
 
@@ -135,6 +136,8 @@ def handle(arguments: argparse.Namespace) -> int:
             f"control ticks; at most {MAX_TICKS} (shorten the push or lower the rate)"
         )
     setups = _setups(arguments)
+    out = arguments.out or default_folder(arguments)
+    check_folder(out, "--out")  # the default folder too, before the pushes run
     records = [run_validation(setup) for setup in setups]
     metrics = [None if record.instability is not None else behavior_metrics(record) for record in records]
     unit = "mm" if setups[0].axis_index < 3 else "rad"
@@ -156,6 +159,6 @@ def handle(arguments: argparse.Namespace) -> int:
             f"rigid/compliant displacement {ratio['measured']:.4f}, stiffness ratio {ratio['expected']:.4f} "
             f"({ratio['relative_difference'] * 100:+.2f} %)"
         )
-    paths = write_report(records, metrics, arguments.out or default_folder(arguments), arguments.figure)
+    paths = write_report(records, metrics, out, arguments.figure)
     print("wrote " + ", ".join(str(path) for path in paths))
     return EXIT_SUCCESS if result["passed"] else EXIT_NOT_SUCCESS
