@@ -42,7 +42,7 @@ class _Parser(argparse.ArgumentParser):
     """Reports bad arguments in one line and exits with ``EXIT_BAD_INPUT``.
 
     Any value that starts like a negative number is parsed as a value, so that the option's own
-    check refuses it by name (``--stiffness -5,2``: "must be a positive finite number").
+    check refuses it by name (``--stiffness -5,2``: "must be a number above 0 up to 1e+06").
     """
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
@@ -51,7 +51,9 @@ class _Parser(argparse.ArgumentParser):
         self._negative_number_matcher = NEGATIVE_NUMBER
 
     def error(self, message: str) -> NoReturn:
-        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+        # argparse quotes the arguments as given: a newline or control character in one stays escaped.
+        shown = "".join(char if char.isprintable() else repr(char)[1:-1] for char in message)
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {shown}\n")
 
 
 def build_parser() -> argparse.ArgumentParser:
