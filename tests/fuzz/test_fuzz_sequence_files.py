@@ -72,3 +72,14 @@ def test_the_alias_tower_of_the_issue_is_refused_at_its_line() -> None:
     assert str(refused.value.problems[0]) == (
         "<fuzz>:2: the file: uses an alias (*name); write the value out, aliases are not read"
     )
+
+
+def test_a_catalog_that_calls_sys_exit_on_import_is_the_files_problem(tmp_path: Path) -> None:
+    (tmp_path / "quitter.py").write_text("import sys\nsys.exit(0)\n")
+    path = tmp_path / "sequence.yaml"
+    path.write_text(SEQUENCE.replace("\nsequence: ", "\ncatalog: quitter:CATALOG\nsequence: ", 1))
+    with pytest.raises(SequenceError) as refused:
+        load(path)
+    assert [problem.message for problem in refused.value.problems if problem.subject == "'catalog'"] == [
+        "cannot import 'quitter': it called sys.exit(0) while being imported"
+    ]
