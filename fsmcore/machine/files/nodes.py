@@ -68,12 +68,14 @@ class Nodes:
     def plain(self, node: yaml.Node) -> Any:
         """The plain YAML value of ``node`` (safe types only); None after reporting one it refuses.
 
-        The safe constructor refuses tags that would build objects (``!!python/...``) and keys that
-        cannot be a dict's (a list as a key): a problem at the node's line, like every other.
+        The safe constructor refuses tags that would build objects (``!!python/...``), keys that
+        cannot be a dict's (a list as a key) and explicit tags its text does not fit (``!!int x``):
+        a problem at the node's line, like every other.
         """
         try:
             return self._constructor.construct_object(node, deep=True)
-        except yaml.YAMLError as error:
+        except (yaml.YAMLError, ValueError, TypeError, OverflowError) as error:
+            # An explicit tag that does not fit its text (``!!float s3``) fails in Python's own conversion.
             reason = getattr(error, "problem", None) or str(error).splitlines()[0]
             self.problem(node, "a value", f"cannot be read as plain data: {reason}")
             return None
