@@ -24,7 +24,11 @@ and is logged (``logging`` warnings, and ``report`` in the run's summary).
 The handover then waits and times out as for a person who walked away; while
 no frames come the episode is paced by the wall clock, so that the person has
 the robot's timeout in real seconds to come back. A connection that drops is
-retried every ``reconnect_interval`` seconds.
+retried after ``reconnect_interval`` seconds, the wait doubling up to ``reconnect_max``
+while connections drop within ``HEALTHY_CONNECTION_S`` of opening (a server sending only
+messages over the size limit, which close the connection). A message that is not a frame
+is counted and skipped, and a frame stamped no later than the one before it (a device clock
+that stands still or went back) ends a tick's wait at once.
 """
 
 from __future__ import annotations
@@ -43,21 +47,25 @@ import numpy as np
 from typing_extensions import override
 from websockets.exceptions import ConnectionClosed, WebSocketException
 from websockets.sync.client import ClientConnection, connect
+from websockets.uri import parse_uri
 
 from fsmcore.engine.interfaces import HandCommand
 from fsmcore.episode.hand_source import HandSource, HandSourceError, SceneView
+from fsmcore.errors import ConfigError
 from fsmcore.geometry import Pose
+from fsmcore.inputs import MAX_LINE_CHARS
 from handover_tasks.participants.leap.calibration import TrackerCalibration
 from handover_tasks.participants.leap.protocol import (
     CLIENT_GREETING,
     DEFAULT_URL,
-    ProtocolError,
     TrackedFrame,
     TrackedHand,
     parse_message,
 )
 
 LOG = logging.getLogger(__name__)
+HEALTHY_CONNECTION_S = 5.0
+"""A connection that lasted this long (wall s) was a working one: after it drops, retries start afresh."""
 
 
 @dataclass(frozen=True)
@@ -73,6 +81,9 @@ class LiveTiming:
     """Pace the episode to the wall clock while no frames come."""
     connect_timeout: float = 3.0
     reconnect_interval: float = 1.0
+    """Wall time before the first retry of a dropped connection; each drop without a frame doubles it ..."""
+    reconnect_max: float = 30.0
+    """... up to this: a server that only sends what the client refuses is not hammered."""
 
 
 class Tracking(enum.Enum):
@@ -140,6 +151,12 @@ class LeapHandSource(HandSource):
         clock: Callable[[], float] = time.monotonic,
         sleep: Callable[[float], None] = time.sleep,
     ) -> None:
+        try:
+            parse_uri(url)
+        except (ValueError, WebSocketException) as error:
+            raise ConfigError(
+                f"the tracker address {url!r} is not a WebSocket URL ({error}); give ws://HOST:PORT/v6.json"
+            ) from None
         self.url = url
         self.name = f"leap:{url}"
         self.calibration = calibration or TrackerCalibration()
@@ -166,8 +183,10 @@ class LeapHandSource(HandSource):
         self._skipped = 0
 
     def _connect(self) -> ClientConnection:
+        # max_size: a message longer than any frame closes the connection (code 1009) before it is buffered.
+        self._connections.close()  # one connection at a time: nothing of a dropped one is kept
         connection = self._connections.enter_context(
-            connect(self.url, open_timeout=self.timing.connect_timeout, close_timeout=1.0)
+            connect(self.url, open_timeout=self.timing.connect_timeout, close_timeout=1.0, max_size=MAX_LINE_CHARS)
         )
         for greeting in CLIENT_GREETING:
             connection.send(json.dumps(greeting))
@@ -194,28 +213,41 @@ class LeapHandSource(HandSource):
     def _read(self) -> None:
         """The reader thread: queue every frame, reconnect after a drop, until ``stop``."""
         connection = self._connection
+        backoff = self.timing.reconnect_interval
         while not self._stopping.is_set():
             if connection is None:
                 try:
                     connection = self._connect()
                 except (OSError, TimeoutError, WebSocketException):
-                    self._stopping.wait(self.timing.reconnect_interval)
+                    self._stopping.wait(backoff)
+                    backoff = min(2.0 * backoff, self.timing.reconnect_max)
                     continue
                 self._connection = connection
                 self._queue.set_connected(True)
                 LOG.info("reconnected to the hand tracker at %s", self.url)
+            opened = self._clock()
             try:
                 for message in connection:
                     self._receive(message)
-            except (ConnectionClosed, OSError):
+            except (ConnectionClosed, OSError, WebSocketException):
                 pass
             self._queue.set_connected(False)
             connection = None
+            if self._clock() - opened >= HEALTHY_CONNECTION_S:
+                backoff = self.timing.reconnect_interval
+            else:  # a connection that drops at once (refused messages, a server that hangs up): wait longer each time
+                self._stopping.wait(backoff)
+                backoff = min(2.0 * backoff, self.timing.reconnect_max)
 
     def _receive(self, message: str | bytes) -> None:
+        """Queue the frame in ``message``; a message that is not one is counted and skipped.
+
+        Any exception is caught here, not only ``ProtocolError``: this runs on the reader thread,
+        and a reader that died would leave every later frame unread.
+        """
         try:
             frame = parse_message(message)
-        except ProtocolError as error:
+        except Exception as error:
             if self._queue.malformed == 0:
                 LOG.warning("ignoring a malformed message from the hand tracker: %s", error)
             self._queue.malformed += 1
@@ -269,10 +301,14 @@ class LeapHandSource(HandSource):
                         self._anchor(head, now)
                     used = self._catch_up(now) or used
                     frames = queue.frames
+                    stale = False
                     while frames and frames[0][0] == self._stream and self._frame_time(frames[0][1]) <= now:
-                        self._current = frames.popleft()[1]
+                        previous, self._current = self._current, frames.popleft()[1]
+                        # A device clock that stands still (or went back, a new stream) stamps no frame after
+                        # now: waiting for one would hold every tick for the whole timeout.
+                        stale = stale or (previous is not None and self._current.timestamp <= previous.timestamp)
                         used = True
-                    if frames:
+                    if frames or stale:
                         return Tracking.TRACKED
                 if not queue.connected:
                     return Tracking.TRACKED if used else Tracking.DISCONNECTED
