@@ -1,7 +1,8 @@
 """Rigid and compliant under the ideal and under Astrobee's propulsion: the table of docs/propulsion.md.
 
-For each task, propulsion and behavior (default participant, seed 0) it runs one
-handover and prints:
+For each task, propulsion, law (``eq13``: Eq. 13 as it is; ``aware``: the
+saturation-aware law, ``--saturation-aware``) and behavior (default participant,
+seed 0) it runs one handover and prints:
 
 * ``peak_ee_mm``: the largest end-effector displacement from the impedance
   set-point while impedance control is on (the norm of ``ic_error``'s position);
@@ -38,7 +39,8 @@ from fsmcore.geometry import Vector
 from handover_tasks.session import HandoverRun, run_handover
 from handover_tasks.tasks import TASKS
 
-PROPULSIONS = ("ideal", "astrobee")
+LAWS = (("ideal", False), ("astrobee", False), ("astrobee", True))
+"""Propulsion and whether the saturation-aware law is on (under ideal it never scales, so it is left out)."""
 BEHAVIORS = ("rigid", "compliant")
 
 
@@ -99,19 +101,27 @@ def main() -> None:
     parser.add_argument("--backend", default="mujoco", help="physics backend (default mujoco)")
     arguments = parser.parse_args()
     print(
-        f"{'task':<16} {'propulsion':<10} {'behavior':<10} {'peak_ee_mm':>10} {'transfer_s':>10} {'hand_n':>7} "
-        f"{'sat_all':>7} {'sat_ic':>7} {'peak_thrust_n':>13}  outcome"
+        f"{'task':<16} {'propulsion':<10} {'law':<6} {'behavior':<10} {'peak_ee_mm':>10} {'transfer_s':>10} "
+        f"{'hand_n':>7} {'sat_all':>7} {'sat_ic':>7} {'peak_thrust_n':>13}  outcome"
     )
     costs: list[float] = []
     for task in TASKS:
-        for propulsion in PROPULSIONS:
+        for propulsion, aware in LAWS:
             for behavior in BEHAVIORS:
-                run = HandoverRun(task=task, behavior=behavior, backend=arguments.backend, propulsion=propulsion)
+                run = HandoverRun(
+                    task=task,
+                    behavior=behavior,
+                    backend=arguments.backend,
+                    propulsion=propulsion,
+                    saturation_aware=aware,
+                )
                 with allocation_clock() as calls:
                     figures = row(run_handover(run))
-                costs.extend(calls)
+                if not aware:  # the law's bisection allocates too: its calls are not the allocation's cost
+                    costs.extend(calls)
+                law = "aware" if aware else "eq13"
                 print(
-                    f"{task:<16} {propulsion:<10} {behavior:<10} {figures['peak_ee_mm']:>10.1f} "
+                    f"{task:<16} {propulsion:<10} {law:<6} {behavior:<10} {figures['peak_ee_mm']:>10.1f} "
                     f"{figures['transfer_s']:>10.3f} {figures['hand_n']:>7.2f} {figures['sat_all']:>7.3f} "
                     f"{figures['sat_ic']:>7.3f} {figures['peak_thrust_n']:>13.3f}  {figures['outcome']}"
                 )

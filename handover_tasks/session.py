@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 from pathlib import Path
 
@@ -18,6 +18,7 @@ from fsmcore.control.impedance import ImpedanceBehavior, diagonal_stiffness
 from fsmcore.control.propulsion import PROPULSIONS
 from fsmcore.control.robot import Robot
 from fsmcore.control.sampling import require_stable_at
+from fsmcore.control.thrust_share import share_of
 from fsmcore.engine.registry import make_world
 from fsmcore.engine.scene import SceneSpec
 from fsmcore.episode.hand_source import HandSource
@@ -60,6 +61,8 @@ class HandoverRun:
             the layout, targets and success criterion.
         catalog: where a declared ``sequence``'s primitives come from (a compiled one has its own).
         propulsion: a key of ``fsmcore.control.propulsion.PROPULSIONS``: ideal (the paper's) or astrobee.
+        saturation_aware: the saturation-aware impedance law (``fsmcore.control.thrust_share``): the
+            behavior gets a share of the thrust in proportion to its stiffness, its wrench kept in direction.
     """
 
     task: str = "robot-to-human"
@@ -76,6 +79,7 @@ class HandoverRun:
     sequence: SequenceSpec | CompiledSequence | None = None
     catalog: Catalog = CATALOG
     propulsion: str = "ideal"
+    saturation_aware: bool = False
 
     def __post_init__(self) -> None:
         self.impedance()  # refuses, before anything runs, gains the control rate cannot hold
@@ -109,6 +113,8 @@ class HandoverRun:
         if self.stiffness is not None or self.damping_ratio is not None:
             stiffness = chosen.stiffness if self.stiffness is None else diagonal_stiffness(*self.stiffness)
             chosen = ImpedanceBehavior(chosen.name, stiffness, None, self.damping_ratio or chosen.damping_ratio)
+        if self.saturation_aware:
+            chosen = replace(chosen, thrust_share=share_of(float(chosen.stiffness[0, 0])))
         require_stable_at(chosen, self.config.control_rate)
         return chosen
 
@@ -132,6 +138,7 @@ class HandoverRun:
             "release_rule": self.options.release_rule.value,
             "control_rate_hz": self.config.control_rate,
             "propulsion": self.propulsion,
+            "thrust_share": self.impedance().thrust_share,
         }
 
 

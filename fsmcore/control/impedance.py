@@ -54,15 +54,19 @@ class ImpedanceGains:
     """Stiffness ``k_D`` and damping ``k_B`` of Eq. 13 (6 x 6, symmetric positive definite).
 
     Rows and columns follow ``x = [p_e, phi_e]``: N/m and N s/m on position,
-    N m/rad and N m s/rad on the roll-pitch-yaw angles.
+    N m/rad and N m s/rad on the roll-pitch-yaw angles. ``thrust_share`` (0 < s <= 1)
+    selects the saturation-aware law (``fsmcore.control.thrust_share``); None is Eq. 13 as it is.
     """
 
     stiffness: Vector
     damping: Vector
+    thrust_share: float | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "stiffness", check_gain_matrix(self.stiffness, "stiffness k_D"))
         object.__setattr__(self, "damping", check_gain_matrix(self.damping, "damping k_B"))
+        if self.thrust_share is not None:
+            require_positive_finite(self.thrust_share, "thrust share", at_most=1.0)
 
     @staticmethod
     def diagonal(
@@ -118,26 +122,30 @@ class ImpedanceBehavior:
 
     ``damping`` gives ``k_B`` outright; when it is None, ``k_B`` is computed when
     impedance control switches on, critically damped (``damping_ratio``) for the
-    robot's end-effector inertia at that moment.
+    robot's end-effector inertia at that moment. ``thrust_share`` passes to the gains:
+    None for Eq. 13 as it is, else the saturation-aware law's share (``fsmcore.control.thrust_share``).
     """
 
     name: str
     stiffness: Vector
     damping: Vector | None = None
     damping_ratio: float = 1.0
+    thrust_share: float | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "stiffness", check_gain_matrix(self.stiffness, f"{self.name} stiffness k_D"))
         if self.damping is not None:
             object.__setattr__(self, "damping", check_gain_matrix(self.damping, f"{self.name} damping k_B"))
         require_positive_finite(self.damping_ratio, f"{self.name} damping ratio")
+        if self.thrust_share is not None:
+            require_positive_finite(self.thrust_share, f"{self.name} thrust share", at_most=1.0)
 
     def gains(self, inertia: Vector) -> ImpedanceGains:
         """The gains to use on a robot whose end-effector inertia is ``inertia`` (``B_x``)."""
         damping = (
             self.damping if self.damping is not None else critically_damped(self.stiffness, inertia, self.damping_ratio)
         )
-        return ImpedanceGains(self.stiffness, damping)
+        return ImpedanceGains(self.stiffness, damping, self.thrust_share)
 
 
 @dataclass(frozen=True)

@@ -69,6 +69,14 @@ class Propulsion(Protocol):
         """
         ...
 
+    def largest_scale(self, force: Vector, torque: Vector, rotation: Vector, up_to: float) -> float:
+        """The largest factor, at most ``up_to``, by which the commanded wrench can be multiplied and still be made.
+
+        The saturation-aware impedance law (``fsmcore.control.thrust_share``) calls it before ``produce``,
+        at ticks of impedance control only. ``up_to`` is the largest factor it needs to know about.
+        """
+        ...
+
 
 class IdealPropulsion:
     """Produces exactly the commanded wrench: unlimited thrust, as in the paper's simulation."""
@@ -78,6 +86,10 @@ class IdealPropulsion:
     def produce(self, force: Vector, torque: Vector, rotation: Vector) -> Thrust:
         """The commanded wrench itself (the world-frame arrays are returned as given)."""
         return Thrust(force, torque, np.concatenate((rotation.T @ force, rotation.T @ torque)), saturated=False)
+
+    def largest_scale(self, force: Vector, torque: Vector, rotation: Vector, up_to: float) -> float:
+        """Unlimited thrust: any multiple of any wrench is produced, so ``up_to``."""
+        return up_to
 
 
 SATURATION_TOLERANCE = 1e-4
@@ -98,6 +110,9 @@ STEP_FRACTIONS = (1.0, 0.5, 0.25, 0.125, 0.0625)
 
 THRUST_TOLERANCE = 1e-10
 """The fit's openings are kept when they give its thrusts within this (N); otherwise the thrusts are beyond reach."""
+
+SCALE_STEPS = 14
+"""Bisection steps of ``AstrobeePropulsion.largest_scale``: the factor to 1/16384 of the per-axis envelope's."""
 
 LARGEST_COMMAND = 1e6
 """Commands are scaled down to this largest component first (direction kept): far past any thrust, and
@@ -222,12 +237,40 @@ class AstrobeePropulsion:
                 break
         return openings
 
+    def _made(self, command: Vector) -> tuple[Vector, bool]:
+        """What the allocation of the body-frame ``command`` produces, and whether that is ``command``."""
+        body = self.modules.body_wrench(self.allocate(command))
+        return body, float(np.abs(self._weights * (body - command)).max()) <= SATURATION_TOLERANCE
+
     def produce(self, force: Vector, torque: Vector, rotation: Vector) -> Thrust:
         """Allocate the body-frame command to the nozzles and return what the openings produce."""
+        body, made = self._made(bounded_command(np.concatenate((rotation.T @ force, rotation.T @ torque))))
+        return Thrust(rotation @ body[:3], rotation @ body[3:], body, saturated=not made)
+
+    def largest_scale(self, force: Vector, torque: Vector, rotation: Vector, up_to: float) -> float:
+        """The largest factor up to ``up_to`` of the command the nozzles make, bisected (``SCALE_STEPS``).
+
+        One allocation when ``up_to`` times the command is made (most ticks). Otherwise the bisection starts
+        from the per-axis envelope (no larger factor can be made) and keeps the largest factor found made,
+        so the command times the result is produced unsaturated. What the nozzles make contains zero and is
+        nearly convex (the allocation's known limit, docs/propulsion.md), so one bisection finds it. Each
+        step is one allocation; it moves the next allocation's warm start, not its answer.
+        """
         command = bounded_command(np.concatenate((rotation.T @ force, rotation.T @ torque)))
-        body = self.modules.body_wrench(self.allocate(command))
-        miss = float(np.abs(self._weights * (body - command)).max())
-        return Thrust(rotation @ body[:3], rotation @ body[3:], body, saturated=miss > SATURATION_TOLERANCE)
+        magnitude = np.abs(command)
+        moving = magnitude > 0.0
+        reach = np.where(command > 0.0, self.upper, -self.lower)
+        high = min(up_to, float(np.min(reach[moving] / magnitude[moving]))) if moving.any() else up_to
+        if self._made(high * command)[1]:
+            return high
+        low = 0.0
+        for _ in range(SCALE_STEPS):
+            middle = 0.5 * (low + high)
+            if self._made(middle * command)[1]:
+                low = middle
+            else:
+                high = middle
+        return low
 
 
 PROPULSIONS: dict[str, Callable[[], Propulsion]] = {"ideal": IdealPropulsion, "astrobee": AstrobeePropulsion}

@@ -20,6 +20,7 @@ import numpy as np
 from fsmcore.control.impedance import ImpedanceController, ImpedanceGains, ImpedanceState, WholeBody
 from fsmcore.control.motion import MotionLimits, PoseTracker, Reference, StraightLine, TrackingGains
 from fsmcore.control.propulsion import IdealPropulsion, Propulsion, Thrust
+from fsmcore.control.thrust_share import shared_scale
 from fsmcore.engine.interfaces import FreeFlyer
 from fsmcore.errors import ConfigError
 from fsmcore.geometry import Pose, Twist, Vector, as_vector
@@ -182,6 +183,10 @@ class Robot:
             state = self._impedance.evaluate(plant)
             self.last_impedance = state
             force, torque = state.wrench[:3], state.wrench[3:6]
+            share = self._impedance.gains.thrust_share
+            if share is not None:  # the saturation-aware law: the command scaled within the behavior's share
+                scale = shared_scale(self.propulsion, force, torque, plant.base_pose().rotation, share)
+                force, torque = scale * force, scale * torque
         else:
             self.last_impedance = None
             force, torque = self._tracker.wrench(self._reference(now), plant.base_pose(), plant.base_twist())

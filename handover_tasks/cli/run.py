@@ -98,6 +98,11 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     parser.add_argument(
         "--propulsion", default="ideal", help="ideal (default: the paper's, unlimited) or astrobee (its nozzles)"
     )
+    parser.add_argument(
+        "--saturation-aware",
+        action="store_true",
+        help="scale the impedance wrench into the behavior's share of the thrust, direction kept (docs/propulsion.md)",
+    )
     viewing.add_arguments(parser)
     foxglove_options.add_arguments(parser)
     parser.add_argument("--quiet", action="store_true", help="print only the outcome line")
@@ -143,6 +148,7 @@ def run_choices(arguments: argparse.Namespace) -> HandoverRun:
         damping_ratio=arguments.damping_ratio or settings.damping_ratio,
         sequence=loaded.compiled if loaded else None,
         propulsion=require_one_of("propulsion", arguments.propulsion, PROPULSIONS),
+        saturation_aware=arguments.saturation_aware,
     )
 
 
