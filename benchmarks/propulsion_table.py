@@ -12,6 +12,8 @@ seed 0) it runs one handover and prints:
 * ``hand_n``: the largest force on the person's hand;
 * ``sat_all`` / ``sat_ic``: the share of ticks the propulsion saturated, in the
   whole episode and while impedance control is on;
+* ``ic_thrust_n``: the largest produced force while impedance control is on (how hard the robot
+  pushes back on the person);
 * ``peak_thrust_n``: the largest produced force;
 * ``outcome``;
 
@@ -19,7 +21,7 @@ and, for Astrobee's propulsion, the cost of its allocation per call (median,
 mean, 90th percentile, in microseconds of the thread's CPU time: on a shared
 machine wall time also counts the time the process waits for a core).
 
-Usage: ``python benchmarks/propulsion_table.py [--backend NAME]``.
+Usage: ``python benchmarks/propulsion_table.py [--backend NAME] [--tasks TASK,...]``.
 """
 
 from __future__ import annotations
@@ -83,6 +85,7 @@ def row(result: EpisodeResult) -> dict[str, object]:
     impedance = ~np.isnan(error[:, 0])
     displacement = np.linalg.norm(error[impedance], axis=1)
     saturated = result.trace.column("saturated")
+    thrust = np.linalg.norm(series[:, COLUMNS.index("thrust_fx") : COLUMNS.index("thrust_fz") + 1], axis=1)
     transfer = transfer_after_signal(result)
     summary = episode_summary(result, {})
     return {
@@ -91,6 +94,7 @@ def row(result: EpisodeResult) -> dict[str, object]:
         "hand_n": result.max_hand_force,
         "sat_all": float(saturated.mean()),
         "sat_ic": float(saturated[impedance].mean()) if impedance.any() else float("nan"),
+        "ic_thrust_n": float(thrust[impedance].max()) if impedance.any() else float("nan"),
         "peak_thrust_n": summary["peak_thrust_n"],
         "outcome": result.outcome.value,
     }
@@ -99,13 +103,14 @@ def row(result: EpisodeResult) -> dict[str, object]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--backend", default="mujoco", help="physics backend (default mujoco)")
+    parser.add_argument("--tasks", default=",".join(TASKS), help="comma-separated (default: every task)")
     arguments = parser.parse_args()
     print(
         f"{'task':<16} {'propulsion':<10} {'law':<6} {'behavior':<10} {'peak_ee_mm':>10} {'transfer_s':>10} "
-        f"{'hand_n':>7} {'sat_all':>7} {'sat_ic':>7} {'peak_thrust_n':>13}  outcome"
+        f"{'hand_n':>7} {'sat_all':>7} {'sat_ic':>7} {'ic_thrust_n':>11} {'peak_thrust_n':>13}  outcome"
     )
     costs: list[float] = []
-    for task in TASKS:
+    for task in arguments.tasks.split(","):
         for propulsion, aware in LAWS:
             for behavior in BEHAVIORS:
                 run = HandoverRun(
@@ -123,7 +128,8 @@ def main() -> None:
                 print(
                     f"{task:<16} {propulsion:<10} {law:<6} {behavior:<10} {figures['peak_ee_mm']:>10.1f} "
                     f"{figures['transfer_s']:>10.3f} {figures['hand_n']:>7.2f} {figures['sat_all']:>7.3f} "
-                    f"{figures['sat_ic']:>7.3f} {figures['peak_thrust_n']:>13.3f}  {figures['outcome']}"
+                    f"{figures['sat_ic']:>7.3f} {figures['ic_thrust_n']:>11.3f} {figures['peak_thrust_n']:>13.3f}  "
+                    f"{figures['outcome']}"
                 )
     micro = 1e6 * np.array(costs)
     print(
