@@ -7,16 +7,17 @@ propulsion. The episodes are a sweep spec built here and run by the sweep
 machinery (``handover_tasks.sweeps``, docs/sweeps.md): on a local Dask cluster,
 resumable (run the same command again and it runs only the episodes ``--out``
 lacks), every finished episode a row of the Parquet dataset in ``OUT/episodes``.
-The table is then read from that dataset, so ``--report-only`` reports a sweep
-that is still running or was stopped.
+The table is then read from that dataset (each episode's latest row with its
+options), so ``--report-only`` reports a sweep that is still running or was stopped.
 
 A simulated person repeats a round exactly (docs/study.md), so a person's two
 rounds of a condition are one episode, which the sweep runs once. The table
 counts failed handovers over the 2 N rounds as the paper does; the 95 % Wilson
 interval of the failure rate and the two-sided Fisher exact test rigid against
 compliant are over the N people, the independent trials (counting one episode
-twice would halve the p-values without any new evidence). Failures are listed
-by cause (docs/outcomes.md).
+twice would shrink the intervals and the p-values without any new evidence).
+Failures are listed by cause (docs/outcomes.md), with each cell's median peak
+end-effector displacement and peak hand force.
 
 Usage::
 
@@ -36,11 +37,12 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 from scipy.stats import fisher_exact
 
 from handover_tasks.sweeps import dataset
 from handover_tasks.sweeps.driver import connect, sweep
-from handover_tasks.sweeps.plan import Episode, plan
+from handover_tasks.sweeps.plan import VERSION, Episode, plan
 from handover_tasks.sweeps.report import Group, group, wilson
 from handover_tasks.sweeps.spec import read_text
 from handover_tasks.tasks import TASKS
@@ -68,12 +70,18 @@ def spec_text(people: int, tasks: Sequence[str], propulsions: Sequence[str], bac
 
 @dataclass(frozen=True)
 class Cell:
-    """One task and behavior on one propulsion: people, how many failed, why, the failure rate's interval."""
+    """One task and behavior on one propulsion: people, how many failed, why, the failure rate's interval.
+
+    ``displacement_mm`` and ``hand_n`` are the medians over its episodes' handovers of the peak
+    end-effector displacement and of the episodes' peak hand force (None when there are none).
+    """
 
     people: int
     failed: int
     errors: int
     causes: Mapping[str, int]
+    displacement_mm: float | None = None
+    hand_n: float | None = None
 
     @property
     def interval(self) -> tuple[float, float]:
@@ -85,7 +93,15 @@ class Cell:
         """The cell of a report group (an empty cell when no episode of it is in the dataset yet)."""
         if item is None:
             return Cell(0, 0, 0, {})
-        return Cell(item.episodes, item.episodes - item.successes, item.errors, dict(item.causes.most_common()))
+        displacement, hand = (item.metrics.get(name) for name in ("peak_ee_displacement_m", "max_hand_force_n"))
+        return Cell(
+            item.episodes,
+            item.episodes - item.successes,
+            item.errors,
+            dict(item.causes.most_common()),
+            1e3 * float(np.median(displacement)) if displacement else None,
+            float(np.median(hand)) if hand else None,
+        )
 
 
 def fisher(rigid: Cell, compliant: Cell) -> float | None:
@@ -119,6 +135,10 @@ def _percent(low: float, high: float) -> str:
     return f"{100 * low:.0f}-{100 * high:.0f}%"
 
 
+def _number(value: float | None) -> str:
+    return "-" if value is None else f"{value:.1f}"
+
+
 def _causes(cell: Cell) -> str:
     return ", ".join(f"{cause} {count}" for cause, count in cell.causes.items()) or "-"
 
@@ -146,7 +166,8 @@ def format_table(cells: Mapping[str, Mapping[str, Mapping[str, Cell]]]) -> list[
         for task, behaviors in tasks.items():
             for behavior, cell in behaviors.items():
                 errors = f"; {cell.errors} raised" if cell.errors else ""
-                lines.append(f"  causes {task} {behavior}: {_causes(cell)}{errors}")
+                medians = f"median peak displacement {_number(cell.displacement_mm)} mm, hand {_number(cell.hand_n)} N"
+                lines.append(f"  {task} {behavior}: failures by cause: {_causes(cell)}{errors}; {medians}")
     return lines
 
 
@@ -164,6 +185,8 @@ def as_json(cells: Mapping[str, Mapping[str, Mapping[str, Cell]]]) -> dict[str, 
                         "errors": cell.errors,
                         "interval": list(cell.interval),
                         "causes": dict(cell.causes),
+                        "median_peak_displacement_mm": cell.displacement_mm,
+                        "median_hand_force_n": cell.hand_n,
                     }
                     for behavior, cell in behaviors.items()
                 },
@@ -183,6 +206,28 @@ def _names(text: str, valid: Sequence[str], what: str) -> list[str]:
             f"unknown {what} {unknown[0] if unknown else text!r}; valid: {', '.join(valid)}"
         )
     return names
+
+
+def _given(options: object) -> str:
+    return json.dumps(json.loads(str(options)), sort_keys=True)
+
+
+def table_rows(episodes: Sequence[Episode], rows: Sequence[Mapping[str, object]]) -> list[Mapping[str, object]]:
+    """The rows of ``episodes``: for each, the latest row of this package version with the options it gives.
+
+    Matched by the options the spec gives (participant, backend, task, behavior, propulsion, seed), not
+    by key: a key also hashes every other option of ``handover run``, so an option added since the rows
+    were written (at its default, which runs as before) would otherwise hide them.
+    """
+    wanted = {_given(episode.parameters["options"]) for episode in episodes}
+    latest: dict[str, Mapping[str, object]] = {}
+    for row in rows:
+        given = _given(row["options"])
+        if row["version"] == VERSION and given in wanted:
+            known = latest.get(given)
+            if known is None or str(row["finished_at"]) >= str(known["finished_at"]):
+                latest[given] = row
+    return list(latest.values())
 
 
 def run(episodes: Sequence[Episode], out: Path, workers: int | None) -> None:
@@ -227,8 +272,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     episodes = plan(read_text(spec_text(arguments.people, arguments.tasks, arguments.propulsions, arguments.backend)))
     if not arguments.report_only:
         run(episodes, out, arguments.workers)
-    wanted = {episode.key for episode in episodes}
-    rows = [row for row in dataset.read(out).to_pylist() if row["key"] in wanted]
+    rows = table_rows(episodes, dataset.read(out).to_pylist())
     print(
         f"{len(rows)} of the {len(episodes)} episodes are in {out} "
         f"({arguments.backend}, person seeds 0..{arguments.people - 1})"
