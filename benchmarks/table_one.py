@@ -135,6 +135,13 @@ def _percent(low: float, high: float) -> str:
     return f"{100 * low:.0f}-{100 * high:.0f}%"
 
 
+def _pair(rigid: int, compliant: int, rigid_of: int, compliant_of: int) -> str:
+    """``3/2 of 20`` when both behaviors ran as often (a finished table), else each with its own count."""
+    if rigid_of == compliant_of:
+        return f"{rigid}/{compliant} of {rigid_of}"
+    return f"{rigid} of {rigid_of}/{compliant} of {compliant_of}"
+
+
 def _number(value: float | None) -> str:
     return "-" if value is None else f"{value:.1f}"
 
@@ -149,18 +156,20 @@ def format_table(cells: Mapping[str, Mapping[str, Mapping[str, Cell]]]) -> list[
     for propulsion, tasks in cells.items():
         lines.append(f"propulsion {propulsion}: failed handovers (of {ROUNDS} rounds per person), rigid / compliant")
         header = (
-            f"  {'task':<16} {'rounds failed':>15} {'paper':>7}   {'people failed':>13}  "
+            f"  {'task':<16} {'rounds failed':>17} {'paper':>7}   {'people failed':>15}  "
             f"{'rigid 95% CI':>12}  {'compliant 95% CI':>16}  {'Fisher p':>8}"
         )
         lines.append(header)
         for task, behaviors in tasks.items():
             rigid, compliant = behaviors["rigid"], behaviors["compliant"]
-            rounds = f"{ROUNDS * rigid.failed}/{ROUNDS * compliant.failed} of {ROUNDS * rigid.people}"
+            rounds = _pair(
+                ROUNDS * rigid.failed, ROUNDS * compliant.failed, ROUNDS * rigid.people, ROUNDS * compliant.people
+            )
             paper = "/".join(str(count) for count in PAPER[task]) if task in PAPER else "-"
-            people = f"{rigid.failed}/{compliant.failed} of {rigid.people}"
+            people = _pair(rigid.failed, compliant.failed, rigid.people, compliant.people)
             p = fisher(rigid, compliant)
             lines.append(
-                f"  {task:<16} {rounds:>15} {paper:>7}   {people:>13}  {_percent(*rigid.interval):>12}  "
+                f"  {task:<16} {rounds:>17} {paper:>7}   {people:>15}  {_percent(*rigid.interval):>12}  "
                 f"{_percent(*compliant.interval):>16}  {'-' if p is None else f'{p:.3g}':>8}"
             )
         for task, behaviors in tasks.items():
