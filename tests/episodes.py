@@ -16,9 +16,16 @@ def episode(
     seed: int = 0,
     backend: str = "mujoco",
     propulsion: str = "ideal",
+    saturation_aware: bool = False,
 ) -> EpisodeResult:
     """The result of one handover, computed on first use."""
     run = HandoverRun(
-        task=task, behavior=behavior, participant=participant, seed=seed, backend=backend, propulsion=propulsion
+        task=task,
+        behavior=behavior,
+        participant=participant,
+        seed=seed,
+        backend=backend,
+        propulsion=propulsion,
+        saturation_aware=saturation_aware,
     )
     return run_handover(run)

@@ -69,3 +69,18 @@ def test_ideal_propulsion_produces_every_commanded_wrench(backend: str) -> None:
     assert not result.trace.column("saturated").any()
     np.testing.assert_allclose(produced, commanded, rtol=1e-9, atol=1e-12)
     assert episode_summary(result, {})["peak_thrust_n"] == pytest.approx(commanded.max(), abs=1e-4)
+
+
+@pytest.mark.parametrize("backend", registered_backends())
+def test_under_the_saturation_aware_law_no_impedance_tick_saturates_and_the_compliant_robot_yields_more(
+    backend: str,
+) -> None:
+    peaks = {}
+    for behavior in ("rigid", "compliant"):
+        result = episode("robot-to-human", behavior, backend=backend, propulsion="astrobee", saturation_aware=True)
+        error = columns(result, "ic_error_x", "ic_error_z")
+        impedance = ~np.isnan(error[:, 0])
+        assert impedance.any()
+        assert not result.trace.column("saturated")[impedance].any()
+        peaks[behavior] = float(np.linalg.norm(error[impedance], axis=1).max())
+    assert peaks["rigid"] < peaks["compliant"]
