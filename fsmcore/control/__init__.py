@@ -12,10 +12,8 @@ Modules:
     astrobee_pmc: Astrobee's two propulsion modules: nozzle geometry, plenum pressure, thrust.
     propulsion: what the thrusters make of the commanded wrench: ideal, or Astrobee's nozzles.
     robot: the robot that turns a mode (hold, move, impedance) into a wrench at the control rate.
+    thrust_share: the saturation-aware impedance law: a behavior's share of the thrust, direction kept.
     rate: the control rate against the physics step (steps per tick).
-    propulsion: what the thrusters produce of a commanded wrench: ideal, or Astrobee's nozzles.
-    astrobee_pmc: the geometry and fan model of Astrobee's two propulsion modules.
-    bounded_least_squares: the small active-set solver the nozzle allocation uses.
 """
 
 from fsmcore.control.impedance import (
