@@ -18,6 +18,7 @@ from fsmcore.control.impedance import ImpedanceBehavior, diagonal_stiffness
 from fsmcore.control.propulsion import PROPULSIONS
 from fsmcore.control.robot import Robot
 from fsmcore.control.sampling import require_stable_at
+from fsmcore.control.thrust_share import share_of
 from fsmcore.engine.registry import make_world
 from fsmcore.engine.scene import SceneSpec
 from fsmcore.episode.hand_source import HandSource
@@ -67,6 +68,8 @@ class HandoverRun:
         impedance_law: a name registered in ``IMPEDANCE_LAWS``: the paper's fixed-arm law or whole-body.
         partner_sequence: replaces the partner robot's sequence in a task with one (robot-to-robot),
             e.g. the scripted miss ``sequences.robot_to_robot_receiver(impatient=True)``.
+        saturation_aware: the saturation-aware impedance law (``fsmcore.control.thrust_share``): the
+            behavior gets a share of the thrust in proportion to its stiffness, its wrench kept in direction.
     """
 
     task: str = "robot-to-human"
@@ -86,6 +89,7 @@ class HandoverRun:
     arm: str = "paper"
     impedance_law: str = "fixed-arm"
     partner_sequence: SequenceSpec | None = None
+    saturation_aware: bool = False
 
     def __post_init__(self) -> None:
         self.impedance()  # refuses, before anything runs, gains the control rate cannot hold
@@ -156,6 +160,8 @@ class HandoverRun:
         if self.stiffness is not None or self.damping_ratio is not None:
             stiffness = chosen.stiffness if self.stiffness is None else diagonal_stiffness(*self.stiffness)
             chosen = ImpedanceBehavior(chosen.name, stiffness, None, self.damping_ratio or chosen.damping_ratio)
+        if self.saturation_aware:
+            chosen = replace(chosen, thrust_share=share_of(float(chosen.stiffness[0, 0])))
         require_stable_at(chosen, self.config.control_rate)
         return chosen
 
@@ -182,6 +188,7 @@ class HandoverRun:
             # Named only when not the paper's, so that the paper's runs keep their summaries.
             **({"arm": self.arm} if self.perching else {}),
             **({"impedance": self.impedance_law} if IMPEDANCE_LAWS[self.impedance_law] is not None else {}),
+            "thrust_share": self.impedance().thrust_share,
         }
 
 

@@ -121,6 +121,11 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         "--impedance", default=HandoverRun.impedance_law, help=listed(IMPEDANCE_LAWS, HandoverRun.impedance_law)
     )
     parser.add_argument("--object", default=DEFAULT_OBJECT, help=listed(OBJECTS, DEFAULT_OBJECT))
+    parser.add_argument(
+        "--saturation-aware",
+        action="store_true",
+        help="scale the impedance wrench into the behavior's share of the thrust, direction kept (docs/propulsion.md)",
+    )
     viewing.add_arguments(parser)
     foxglove_options.add_arguments(parser)
     parser.add_argument("--quiet", action="store_true", help="print only the outcome line")
@@ -169,6 +174,7 @@ def run_choices(arguments: argparse.Namespace) -> HandoverRun:
         arm=require_one_of("arm", arguments.arm, ARMS),
         impedance_law=require_one_of("impedance law", arguments.impedance, IMPEDANCE_LAWS),
         scene=SceneSpec(object=OBJECTS[require_one_of("object", arguments.object, OBJECTS)]),
+        saturation_aware=arguments.saturation_aware,
     )
 
 
