@@ -6,7 +6,8 @@ import argparse
 from pathlib import Path
 
 from fsmcore.machine.validation import SequenceError
-from handover_tasks.cli.common import EXIT_SUCCESS, InputError
+from handover_tasks.arguments import InputError
+from handover_tasks.cli.common import EXIT_SUCCESS
 from handover_tasks.sequence_files import load
 
 

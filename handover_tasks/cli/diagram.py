@@ -15,7 +15,8 @@ from pathlib import Path
 from fsmcore.checks import require_one_of
 from fsmcore.machine.compiler import CompiledSequence
 from fsmcore.machine.diagrams import TEXT_FORMATS, DiagramFormat, render
-from handover_tasks.cli.common import InputError, deliver, report_written, task_or_all, write_files
+from handover_tasks.arguments import InputError
+from handover_tasks.cli.common import deliver, report_written, task_or_all, write_files
 from handover_tasks.sequence_files import load
 from handover_tasks.sequences import SequenceOptions
 from handover_tasks.tasks import TASKS

@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from handover_tasks.cli.common import InputError, report_written
+from handover_tasks.arguments import InputError
+from handover_tasks.cli.common import report_written
 from handover_tasks.logs import export_mcap
 from handover_tasks.run_folder import RunFolderError, load_run
 

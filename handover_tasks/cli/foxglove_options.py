@@ -7,7 +7,7 @@ import contextlib
 from pathlib import Path
 
 from fsmcore.episode.runner import TickObserver
-from handover_tasks.cli.common import InputError, positive_float
+from handover_tasks.arguments import InputError, positive_float
 from handover_tasks.logs import DEFAULT_PORT, FoxgloveRecorder, LiveServerError
 
 

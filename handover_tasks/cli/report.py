@@ -11,7 +11,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from handover_tasks.cli.common import InputError, deliver
+from handover_tasks.arguments import InputError
+from handover_tasks.cli.common import deliver
 from handover_tasks.reporting import png_bytes, report_figure, report_page, text_table
 from handover_tasks.run_folder import RunFolderError, load_run
 

@@ -13,137 +13,36 @@ import argparse
 import contextlib
 from pathlib import Path
 
-from fsmcore.checks import require_one_of
-from fsmcore.control.propulsion import PROPULSIONS
 from fsmcore.engine.interfaces import LatchChange
-from fsmcore.engine.registry import registered_backends
 from fsmcore.episode.runner import EpisodeResult
 from fsmcore.episode.trace import Trace
-from fsmcore.machine.context import Thresholds
 from fsmcore.machine.diagrams import GraphvizNotInstalledError, LiveDiagram
-from handover_tasks.behaviors import BEHAVIORS
+from handover_tasks import run_options
+from handover_tasks.arguments import InputError
 from handover_tasks.cli import foxglove_options, viewing
-from handover_tasks.cli.common import (
-    EXIT_NOT_SUCCESS,
-    EXIT_SUCCESS,
-    InputError,
-    fraction,
-    listed,
-    nonnegative_int,
-    positive_float,
-)
+from handover_tasks.cli.common import EXIT_NOT_SUCCESS, EXIT_SUCCESS
 from handover_tasks.participants import make_hand_source
-from handover_tasks.run_settings import RunSettings
-from handover_tasks.sequence_files import load
-from handover_tasks.sequences import ReleaseRule, SequenceOptions
 from handover_tasks.session import HandoverRun, run_handover, write_outputs
-from handover_tasks.tasks import TASKS
 
-DEFAULT_TASK = HandoverRun.task
 DETAILED = frozenset({"move", "timeout", "abort", *LatchChange})
 """Events the timeline prints with their detail (where to, after how long, why, whose grip)."""
-DEFAULT_BEHAVIOR = HandoverRun.behavior
-
-
-def stiffness_pair(text: str) -> tuple[float, float]:
-    """``LINEAR,ANGULAR`` stiffness (N/m, N m/rad), both positive."""
-    parts = text.split(",")
-    if len(parts) != 2:
-        raise argparse.ArgumentTypeError(f"must be LINEAR,ANGULAR (e.g. 200,20), got {text!r}")
-    linear, angular = (positive_float(part) for part in parts)
-    return linear, angular
 
 
 def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    """Register ``handover run``."""
+    """Register ``handover run``: the options that choose the run (``run_options``), then those of one run."""
     parser = subparsers.add_parser(
         "run", help="run one handover and print its timeline", description=__doc__.splitlines()[0]
     )
-    defaults = Thresholds()
-    parser.add_argument("--task", help=f"{listed(TASKS, DEFAULT_TASK)}; with --sequence, overrides its task")
-    parser.add_argument("--sequence", type=Path, metavar="FILE", help="run this sequence file (docs/declaring.md)")
+    run_options.add_arguments(parser)
     parser.add_argument(
         "--live-diagram", type=Path, metavar="FILE", help="redraw the state diagram here (.mmd .dot .svg .png)"
     )
-    parser.add_argument("--backend", default="mujoco", help="physics backend (default mujoco); see 'handover list'")
-    parser.add_argument("--behavior", default=DEFAULT_BEHAVIOR, help=listed(BEHAVIORS, DEFAULT_BEHAVIOR))
-    parser.add_argument(
-        "--participant",
-        help="scripted person (default: the task's; see 'handover list'), replay:FILE or leap[:URL] (live tracker)",
-    )
     parser.add_argument("--tracker-calibration", type=Path, help="JSON calibration of a live tracker (docs/person.md)")
-    parser.add_argument("--seed", type=nonnegative_int, default=0, help="draws the participant (default 0)")
     parser.add_argument("--out", type=Path, help="output folder (default runs/TASK-BEHAVIOR-PARTICIPANT-seedN)")
-    parser.add_argument(
-        "--alpha",
-        type=positive_float,
-        help=f"release speed threshold, m/s (default {defaults.alpha})",
-    )
-    parser.add_argument("--beta", type=fraction, help=f"grasp aperture threshold, 0..1 (default {defaults.beta})")
-    parser.add_argument("--stiffness", type=stiffness_pair, help="override k_D: LINEAR,ANGULAR (N/m, N m/rad)")
-    parser.add_argument("--damping-ratio", type=positive_float, help="override the damping ratio (default 1)")
-    parser.add_argument(
-        "--wait-timeout",
-        type=positive_float,
-        help="seconds the robot waits for the person (default 20; shipped tasks only)",
-    )
-    parser.add_argument(
-        "--retries", type=nonnegative_int, help="failed grasp checks retried (default 3; shipped tasks only)"
-    )
-    parser.add_argument(
-        "--release-rule",
-        default=SequenceOptions().release_rule.value,
-        help="when the giving robot lets go: speed (the paper's, default) or pull (speed and a sensed pull)",
-    )
-    parser.add_argument(
-        "--propulsion", default="ideal", help="ideal (default: the paper's, unlimited) or astrobee (its nozzles)"
-    )
     viewing.add_arguments(parser)
     foxglove_options.add_arguments(parser)
     parser.add_argument("--quiet", action="store_true", help="print only the outcome line")
     parser.set_defaults(handler=handle)
-
-
-def run_choices(arguments: argparse.Namespace) -> HandoverRun:
-    """The run ``handover run``'s parsed ``arguments`` choose, every name checked (``handover sweep`` reuses it).
-
-    Raises:
-        InputError: for an unknown name or options that do not go together.
-        SequenceError: for a ``--sequence`` file that does not load.
-    """
-    loaded = (
-        load(arguments.sequence, arguments.task and require_one_of("task", arguments.task, TASKS))
-        if arguments.sequence
-        else None
-    )
-    task = require_one_of("task", (loaded.task if loaded else arguments.task) or DEFAULT_TASK, TASKS)
-    backend = require_one_of("backend", arguments.backend, registered_backends())
-    behavior = require_one_of("behavior", arguments.behavior, BEHAVIORS)
-    release_rule = ReleaseRule(
-        require_one_of("release rule", arguments.release_rule, [rule.value for rule in ReleaseRule])
-    )
-    if loaded and (arguments.wait_timeout is not None or arguments.retries is not None):
-        raise InputError("--wait-timeout and --retries apply to the shipped tasks; a sequence file declares its own")
-    given = {name: getattr(arguments, name) for name in ("alpha", "beta") if getattr(arguments, name) is not None}
-    defaults = SequenceOptions()
-    settings = loaded.settings if loaded else RunSettings()
-    return HandoverRun(
-        task=task,
-        backend=backend,
-        behavior=behavior,
-        participant=arguments.participant,
-        seed=arguments.seed,
-        thresholds=Thresholds(**{**settings.thresholds, **given}),
-        options=SequenceOptions(
-            wait_timeout=arguments.wait_timeout or defaults.wait_timeout,
-            grasp_retries=defaults.grasp_retries if arguments.retries is None else arguments.retries,
-            release_rule=release_rule,
-        ),
-        stiffness=arguments.stiffness or settings.stiffness,
-        damping_ratio=arguments.damping_ratio or settings.damping_ratio,
-        sequence=loaded.compiled if loaded else None,
-        propulsion=require_one_of("propulsion", arguments.propulsion, PROPULSIONS),
-    )
 
 
 def _live_diagram(run: HandoverRun, path: Path) -> LiveDiagram:
@@ -179,7 +78,7 @@ def format_outcome(result: EpisodeResult) -> str:
 
 def handle(arguments: argparse.Namespace) -> int:
     """Run the handover; exit 0 on success, 1 otherwise."""
-    run = run_choices(arguments)
+    run = run_options.run_choices(arguments)
     observers = [_live_diagram(run, arguments.live_diagram)] if arguments.live_diagram else []
     source = make_hand_source(run.participant_name, arguments.tracker_calibration, run.task)
     name = run.compiled.sequence.name

@@ -12,15 +12,8 @@ import contextlib
 import sys
 from pathlib import Path
 
-from handover_tasks.cli.common import (
-    EXIT_BAD_INPUT,
-    EXIT_SUCCESS,
-    InputError,
-    nonnegative_int,
-    nonnegative_seconds,
-    positive_int,
-    report_written,
-)
+from handover_tasks.arguments import InputError, nonnegative_int, nonnegative_seconds, positive_int
+from handover_tasks.cli.common import EXIT_BAD_INPUT, EXIT_SUCCESS, report_written
 from handover_tasks.study.database import FILE_NAME, StudyDatabase, StudyDatabaseError, open_study
 from handover_tasks.study.export import FORMATS, export
 from handover_tasks.study.protocol import Protocol, ProtocolError, read

@@ -16,13 +16,8 @@ import sys
 import time
 from pathlib import Path
 
-from handover_tasks.cli.common import (
-    EXIT_NOT_SUCCESS,
-    EXIT_SUCCESS,
-    InputError,
-    positive_float,
-    positive_int,
-)
+from handover_tasks.arguments import InputError, positive_float, positive_int
+from handover_tasks.cli.common import EXIT_NOT_SUCCESS, EXIT_SUCCESS
 
 # handover_tasks.sweeps is imported by the handlers: Dask, pyarrow and matplotlib take seconds to import,
 # which every other command would pay at each start.

@@ -20,15 +20,9 @@ from fsmcore.control.rate import ASTROBEE_CONTROL_RATE
 from fsmcore.engine.registry import registered_backends
 from fsmcore.engine.scene import SceneSpec
 from fsmcore.errors import ConfigError
+from handover_tasks.arguments import InputError, listed, nonzero_float, positive_float
 from handover_tasks.behaviors import BEHAVIORS
-from handover_tasks.cli.common import (
-    EXIT_NOT_SUCCESS,
-    EXIT_SUCCESS,
-    InputError,
-    listed,
-    nonzero_float,
-    positive_float,
-)
+from handover_tasks.cli.common import EXIT_NOT_SUCCESS, EXIT_SUCCESS
 from handover_tasks.impedance_metrics import BehaviorMetrics, behavior_metrics
 from handover_tasks.impedance_report import describe, summary, write_report
 from handover_tasks.impedance_validation import AXES, ValidationSetup, run_validation

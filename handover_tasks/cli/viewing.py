@@ -8,7 +8,7 @@ from pathlib import Path
 
 from fsmcore.engine.view import display_available
 from fsmcore.episode.runner import TickObserver
-from handover_tasks.cli.common import InputError, positive_float
+from handover_tasks.arguments import InputError, positive_float
 from handover_tasks.viewing import VIDEO_SUFFIXES, LiveWindow, VideoRecorder
 
 

@@ -1,8 +1,9 @@
-"""The options of ``handover run`` a sweep varies, read and checked by ``handover run``'s own parser.
+"""The options of ``handover run`` a sweep varies, read and checked as ``handover run`` reads them.
 
 An episode is a mapping from ``handover run``'s long option names (without the
 dashes) to values. It becomes the arguments ``handover run`` would be given,
-which ``handover run``'s parser reads and ``run_choices`` turns into a
+which a parser of ``handover run``'s run-choosing options reads
+(``handover_tasks.run_options``) and ``run_choices`` turns into a
 ``HandoverRun``: every value is checked exactly as ``handover run`` checks it,
 and an option added to ``handover run`` can be swept without a change here.
 """
@@ -16,15 +17,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import NoReturn
 
-from handover_tasks.cli import run as run_command
-from handover_tasks.cli.common import InputError, fraction, nonnegative_int, positive_float
+from handover_tasks import run_options
+from handover_tasks.arguments import InputError, fraction, nonnegative_int, positive_float
 from handover_tasks.participants.sources import REPLAY, is_live
 from handover_tasks.session import HandoverRun
-
-ONE_RUN_ONLY = frozenset(
-    {"help", "out", "live-diagram", "quiet", "view", "video", "video-speed", "tracker-calibration"}
-)
-"""Options of one interactive run, not swept: the sweep places the outputs, and viewers and trackers need a person."""
 
 
 class _Refusing(argparse.ArgumentParser):
@@ -35,11 +31,8 @@ class _Refusing(argparse.ArgumentParser):
 
 
 def _run_parser() -> argparse.ArgumentParser:
-    subparsers: argparse._SubParsersAction[argparse.ArgumentParser] = _Refusing(prog="handover").add_subparsers(
-        parser_class=_Refusing
-    )
-    run_command.add_parser(subparsers)
-    parser: argparse.ArgumentParser = subparsers.choices["run"]
+    parser = _Refusing(prog="handover run")
+    run_options.add_arguments(parser)
     return parser
 
 
@@ -100,9 +93,12 @@ OPTIONS: Mapping[str, Option] = {
     )
     for action in _PARSER._actions
     for name in [action.option_strings[-1].removeprefix("--")]
-    if action.option_strings[-1].startswith("--") and name not in ONE_RUN_ONLY
+    if action.option_strings[-1].startswith("--") and name != "help"
 }
-"""Every option of ``handover run`` a sweep may set, by name."""
+"""Every option of ``handover run`` that chooses the run, by name: a sweep may set each.
+
+The options of one interactive run (outputs, viewers, a tracker's calibration) are not among them: a
+sweep places the outputs, and viewers and trackers need a person."""
 
 
 def parse(argv: Sequence[str]) -> argparse.Namespace:
@@ -121,7 +117,7 @@ def build_run(argv: Sequence[str]) -> HandoverRun:
         InputError: for a value or a combination ``handover run`` refuses, or a live tracker.
         ValueError: for a sequence file that does not load (``SequenceError``).
     """
-    run = run_command.run_choices(parse(argv))
+    run = run_options.run_choices(parse(argv))
     if is_live(run.participant_name):
         raise InputError("a live tracker cannot be swept; record it and sweep --participant replay:FILE")
     return run
@@ -137,7 +133,7 @@ def check(option: Option, value: object, folder: Path) -> None:
         InputError: for a value or a combination ``handover run`` refuses, or a live tracker.
         ValueError: for a sequence file that does not load (``SequenceError``).
     """
-    build_run(["--task", run_command.DEFAULT_TASK, *option.arguments(value, folder)])
+    build_run(["--task", run_options.DEFAULT_TASK, *option.arguments(value, folder)])
 
 
 def identity(argv: Sequence[str]) -> dict[str, object]:
