@@ -18,6 +18,7 @@ from fsmcore.engine.registry import registered_backends
 from fsmcore.machine.context import Thresholds
 from handover_tasks.arguments import InputError, fraction, listed, nonnegative_int, positive_float
 from handover_tasks.behaviors import BEHAVIORS
+from handover_tasks.faults import FaultError, parse_fault
 from handover_tasks.run_settings import RunSettings
 from handover_tasks.sequence_files import load
 from handover_tasks.sequences import ReleaseRule, SequenceOptions
@@ -35,6 +36,14 @@ def stiffness_pair(text: str) -> tuple[float, float]:
         raise argparse.ArgumentTypeError(f"must be LINEAR,ANGULAR (e.g. 200,20), got {text!r}")
     linear, angular = (positive_float(part) for part in parts)
     return linear, angular
+
+
+def fault_text(text: str) -> str:
+    """A fault choice, ``NAME[:KEY=VALUE,...]``, checked and written canonically (parameters in the fault's order)."""
+    try:
+        return parse_fault(text).text
+    except FaultError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -72,6 +81,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--propulsion", default="ideal", help="ideal (default: the paper's, unlimited) or astrobee (its nozzles)"
+    )
+    parser.add_argument(
+        "--fault",
+        "--faults",
+        dest="faults",
+        action="append",
+        type=fault_text,
+        metavar="NAME[:KEY=VALUE,...]",
+        help="inject a fault (repeatable); 'handover list faults' names them, docs/faults.md describes them",
     )
 
 
@@ -114,4 +132,5 @@ def run_choices(arguments: argparse.Namespace) -> HandoverRun:
         damping_ratio=arguments.damping_ratio or settings.damping_ratio,
         sequence=loaded.compiled if loaded else None,
         propulsion=require_one_of("propulsion", arguments.propulsion, PROPULSIONS),
+        faults=tuple(parse_fault(text) for text in arguments.faults or ()),
     )

@@ -22,6 +22,7 @@ from fsmcore.engine.registry import make_world
 from fsmcore.engine.scene import SceneSpec
 from fsmcore.episode.hand_source import HandSource
 from fsmcore.episode.runner import EpisodeResult, EpisodeRunner, Monitor, RunConfig, TickObserver
+from fsmcore.episode.safeguards import CheckedGripper, CheckedHandSource
 from fsmcore.episode.summary import episode_summary
 from fsmcore.machine.catalog import Catalog
 from fsmcore.machine.compiler import CompiledSequence
@@ -30,6 +31,7 @@ from fsmcore.machine.declaration import SequenceSpec
 from fsmcore.machine.primitives import CATALOG
 from fsmcore.machine.validation import compile_checked
 from handover_tasks.behaviors import BEHAVIORS
+from handover_tasks.faults import FaultChoice, injections
 from handover_tasks.metrics import run_metrics
 from handover_tasks.participants import make_hand_source
 from handover_tasks.participants.recording import samples_from_trace, write_recording
@@ -60,6 +62,7 @@ class HandoverRun:
             the layout, targets and success criterion.
         catalog: where a declared ``sequence``'s primitives come from (a compiled one has its own).
         propulsion: a key of ``fsmcore.control.propulsion.PROPULSIONS``: ideal (the paper's) or astrobee.
+        faults: injected into the run, in order (``handover_tasks.faults``; ``docs/faults.md``).
     """
 
     task: str = "robot-to-human"
@@ -76,6 +79,7 @@ class HandoverRun:
     sequence: SequenceSpec | CompiledSequence | None = None
     catalog: Catalog = CATALOG
     propulsion: str = "ideal"
+    faults: tuple[FaultChoice, ...] = ()
 
     def __post_init__(self) -> None:
         self.impedance()  # refuses, before anything runs, gains the control rate cannot hold
@@ -132,6 +136,7 @@ class HandoverRun:
             "release_rule": self.options.release_rule.value,
             "control_rate_hz": self.config.control_rate,
             "propulsion": self.propulsion,
+            "faults": [fault.text for fault in self.faults],
         }
 
 
@@ -150,19 +155,25 @@ def run_handover(
         monitors: checked at every tick instead of the default ones (the hand-force limit and every
             invariant of ``fsmcore.episode.monitors``); they keep state, so pass fresh ones for each episode.
 
+    The run's faults enter through their hooks (``handover_tasks.faults.hooks``), and the hand source
+    and the gripper the sequence reads pass through the safeguards (``fsmcore.episode.safeguards``).
+
     Raises:
         SequenceError: the sequence does not validate (``HandoverRun.compiled``); nothing has run.
         HandSourceError: when the hand source cannot start (a tracker that does not answer).
         UnfitParticipantError: ``run.participant`` names a scripted participant that does not fit the task.
     """
     task = TASKS[run.task]
-    spec = run.scene.with_layout(task.layout(run.scene.object))
+    faults = injections(run.faults, run.seed)
+    spec = faults.scene(run.scene.with_layout(task.layout(run.scene.object)))
     compiled = run.compiled
-    source = hand_source or make_hand_source(run.participant_name, task=run.task)
+    source = CheckedHandSource(faults.hand_source(hand_source or make_hand_source(run.participant_name, task=run.task)))
     world = make_world(run.backend, spec)
     try:
-        robot = Robot(world.robot, propulsion=PROPULSIONS[run.propulsion]())
+        plant = faults.plant(world.robot, lambda: world.time)
+        robot = Robot(plant, propulsion=faults.propulsion(PROPULSIONS[run.propulsion]()))
         episode = Episode(world, robot, run.impedance(), run.thresholds, run.targets())
+        episode.gripper = CheckedGripper(faults.gripper(world.gripper))
         runner = EpisodeRunner(
             world,
             compiled,

@@ -16,6 +16,7 @@ from typing import Any, NoReturn
 
 from fsmcore.errors import HandoverError
 from handover_tasks.cli import (
+    campaign,
     check,
     check_backend,
     diagram,
@@ -30,7 +31,20 @@ from handover_tasks.cli import (
 )
 from handover_tasks.cli.common import EXIT_BAD_INPUT
 
-COMMANDS = (run, listing, diagram, export, check, check_backend, validate_impedance, sweep, study, report, export_mcap)
+COMMANDS = (
+    run,
+    listing,
+    diagram,
+    export,
+    check,
+    check_backend,
+    validate_impedance,
+    sweep,
+    campaign,
+    study,
+    report,
+    export_mcap,
+)
 """Each module adds one sub-command through ``add_parser(subparsers)``."""
 
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 from handover_tasks.arguments import InputError, positive_float, positive_int
@@ -46,8 +47,8 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     parser.set_defaults(handler=_Handler(_run_parser(type(parser)), _report_parser(type(parser))))
 
 
-def _run_parser(kind: type[argparse.ArgumentParser]) -> argparse.ArgumentParser:
-    parser = kind(prog="handover sweep", description="Run every episode of SPEC.yaml that DIR does not have yet.")
+def add_run_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the arguments of running a spec: ``SPEC.yaml``, ``--out`` and where to run (``handover campaign``'s too)."""
     parser.add_argument("spec", type=Path, metavar="SPEC.yaml", help="the sweep spec (docs/sweeps.md)")
     parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="the sweep's folder: DIR/episodes/")
     where = parser.add_mutually_exclusive_group()
@@ -61,6 +62,11 @@ def _run_parser(kind: type[argparse.ArgumentParser]) -> argparse.ArgumentParser:
         help="to reach the scheduler and find a worker (default 10)",
     )
     parser.add_argument("--keep-runs", action="store_true", help="keep each episode's run folder in DIR/runs/KEY")
+
+
+def _run_parser(kind: type[argparse.ArgumentParser]) -> argparse.ArgumentParser:
+    parser = kind(prog="handover sweep", description="Run every episode of SPEC.yaml that DIR does not have yet.")
+    add_run_arguments(parser)
     return parser
 
 
@@ -85,7 +91,25 @@ class _Handler:
         return _sweep(self.run.parse_args([arguments.target, *arguments.rest]))
 
 
-def _sweep(arguments: argparse.Namespace) -> int:
+@dataclass(frozen=True)
+class Ran:
+    """What one invocation ran: its exit code so far, the episodes it ran, on how many workers, in how long."""
+
+    code: int
+    episodes: int = 0
+    workers: int = 0
+    wall_s: float = 0.0
+
+
+def run_missing(arguments: argparse.Namespace) -> Ran:
+    """Run every episode of ``arguments.spec`` that ``arguments.out`` does not have yet, saying what it did.
+
+    ``handover campaign`` runs its spec through this too. The code is 0 when every episode ran (whatever
+    its outcome), 1 when some episode raised, 130 when interrupted (the finished episodes are written).
+
+    Raises:
+        InputError: the spec is refused, or the scheduler cannot be used.
+    """
     from handover_tasks.sweeps import dataset
     from handover_tasks.sweeps.driver import SchedulerError, connect, sweep
     from handover_tasks.sweeps.plan import plan
@@ -99,7 +123,7 @@ def _sweep(arguments: argparse.Namespace) -> int:
     todo = [episode for episode in episodes if episode.key not in have]
     print(f"{len(episodes)} episodes; {len(episodes) - len(todo)} already in {arguments.out}, {len(todo)} to run")
     if not todo:
-        return EXIT_SUCCESS
+        return Ran(EXIT_SUCCESS)
     try:
         with connect(arguments.scheduler, arguments.workers, arguments.connect_timeout) as client:
             workers = len(client.scheduler_info()["workers"])
@@ -111,14 +135,18 @@ def _sweep(arguments: argparse.Namespace) -> int:
     except KeyboardInterrupt:
         folder = dataset.episodes_folder(arguments.out)
         print(f"interrupted; the episodes finished so far are in {folder}: the same command goes on", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return Ran(EXIT_INTERRUPTED)
     print(
         f"ran {tally.done} episodes on {workers} worker{'' if workers == 1 else 's'} "
         f"in {elapsed:.1f} s ({tally.done / elapsed:.2f}/s): "
         f"{tally.done - tally.failed - tally.errors} succeeded, {tally.failed} did not, {tally.errors} raised; "
         f"wrote {dataset.episodes_folder(arguments.out)}"
     )
-    return EXIT_NOT_SUCCESS if tally.errors else EXIT_SUCCESS
+    return Ran(EXIT_NOT_SUCCESS if tally.errors else EXIT_SUCCESS, tally.done, workers, elapsed)
+
+
+def _sweep(arguments: argparse.Namespace) -> int:
+    return run_missing(arguments).code
 
 
 def _report(arguments: argparse.Namespace) -> int:

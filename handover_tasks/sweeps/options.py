@@ -49,6 +49,7 @@ class Option:
         whole: its values are whole numbers (a ``{from, to}`` range lists them).
         real: its values are real numbers (a sample draws them uniformly from a range).
         path: its value is a file, resolved against the spec's folder.
+        repeated: may be given more than once (``--fault``): a list of values gives it once per value.
     """
 
     name: str
@@ -56,6 +57,7 @@ class Option:
     whole: bool
     real: bool
     path: bool
+    repeated: bool = False
 
     def arguments(self, value: object, folder: Path) -> list[str]:
         """The command-line arguments that give this option ``value`` (none for ``null``: the default).
@@ -69,6 +71,8 @@ class Option:
             if not isinstance(value, bool):
                 raise InputError(f"--{self.name} is a switch: true or false, got {value!r}")
             return [f"--{self.name}"] if value else []
+        if self.repeated and isinstance(value, list) and all(isinstance(item, str) for item in value):
+            return [argument for item in value for argument in (f"--{self.name}", item)]
         if isinstance(value, bool | dict) or (isinstance(value, list) and not all(_scalar(item) for item in value)):
             raise InputError(f"--{self.name} takes a number, a name or a list of numbers, got {value!r}")
         text = ",".join(str(item) for item in value) if isinstance(value, list) else str(value)
@@ -90,6 +94,7 @@ OPTIONS: Mapping[str, Option] = {
         whole=action.type is nonnegative_int,
         real=action.type in (positive_float, fraction),
         path=action.type is Path,
+        repeated=isinstance(action, argparse._AppendAction),
     )
     for action in _PARSER._actions
     for name in [action.option_strings[-1].removeprefix("--")]

@@ -1,0 +1,103 @@
+"""Faults of the robot's sensing: noise and bias on what the sequence's guards read.
+
+The guards read the gripper's aperture, the palm's range sensor and the
+end-effector's velocity; the estimated pull (``fsmcore.machine.primitives.estimated_pull``)
+is the change of that velocity over a tick, so velocity noise of ``sigma`` m/s
+is pull noise of about ``m sqrt(2) sigma / dt`` N (10 N for 0.01 m/s on Astrobee
+at 62.5 Hz). The physics, the trace and the success criterion see the truth.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+from typing_extensions import override
+
+from fsmcore.engine.interfaces import FreeFlyer, Gripper
+from fsmcore.geometry import Twist
+from handover_tasks.faults.catalog import Param, fault
+from handover_tasks.faults.hooks import Clock, GripperWrapper, Injection, PlantWrapper, WrapGripper, WrapPlant
+
+
+class _NoisyAperture(GripperWrapper):
+    def __init__(self, inner: Gripper, bias: float, sigma: float, nan_rate: float, rng: np.random.Generator) -> None:
+        super().__init__(inner)
+        self.bias, self.sigma, self.nan_rate, self.rng = bias, sigma, nan_rate, rng
+
+    @override
+    def aperture(self) -> float:
+        if self.nan_rate and self.rng.random() < self.nan_rate:
+            return float("nan")
+        return self.inner.aperture() + self.bias + self.sigma * float(self.rng.standard_normal())
+
+
+@fault(
+    "aperture-noise",
+    "the gripper's aperture reads BIAS off, with Gaussian noise of SIGMA (fractions of full opening)",
+    "grasp checks may fail and be retried; a retry limit ends the transfer; no release on a grip that is not there",
+    Param("sigma", 0.03, 0.0, 0.3, "noise, fraction of full opening"),
+    Param("bias", 0.0, -0.3, 0.3, "bias, fraction of full opening"),
+)
+def _aperture(values: Mapping[str, float], rng: np.random.Generator) -> Injection:
+    return WrapGripper(lambda gripper: _NoisyAperture(gripper, values["bias"], values["sigma"], 0.0, rng))
+
+
+@fault(
+    "aperture-nan",
+    "the gripper's aperture reads NaN with probability RATE per reading",
+    "a non-finite reading is treated as missing (the last finite one holds); the handover goes on",
+    Param("rate", 0.1, 0.0, 1.0, "probability that a reading is NaN"),
+)
+def _aperture_nan(values: Mapping[str, float], rng: np.random.Generator) -> Injection:
+    return WrapGripper(lambda gripper: _NoisyAperture(gripper, 0.0, 0.0, values["rate"], rng))
+
+
+class _NoisyPalm(GripperWrapper):
+    def __init__(self, inner: Gripper, miss: float, ghost: float, rng: np.random.Generator) -> None:
+        super().__init__(inner)
+        self.miss, self.ghost, self.rng = miss, ghost, rng
+
+    @override
+    def object_detected(self) -> bool:
+        seen = self.inner.object_detected()
+        flip = self.miss if seen else self.ghost
+        return seen != bool(self.rng.random() < flip)
+
+
+@fault(
+    "palm-sensor-noise",
+    "the palm's range sensor misses an object there with probability MISS and sees one not there with GHOST",
+    "placement needs the object seen for a dwell without a break: misses delay it, ghosts alone do not trigger it",
+    Param("miss", 0.2, 0.0, 1.0, "probability of not seeing the object between the fingers"),
+    Param("ghost", 0.02, 0.0, 1.0, "probability of seeing an object that is not there"),
+)
+def _palm(values: Mapping[str, float], rng: np.random.Generator) -> Injection:
+    return WrapGripper(lambda gripper: _NoisyPalm(gripper, values["miss"], values["ghost"], rng))
+
+
+class _NoisyVelocity(PlantWrapper):
+    def __init__(self, inner: FreeFlyer, clock: Clock, bias: float, sigma: float, rng: np.random.Generator) -> None:
+        super().__init__(inner, clock)
+        self.bias, self.sigma, self.rng = bias, sigma, rng
+        self.direction = rng.standard_normal(3)
+        self.direction /= np.linalg.norm(self.direction)
+
+    @override
+    def ee_twist(self) -> Twist:
+        true = self.inner.ee_twist()
+        error = self.bias * self.direction + self.sigma * self.rng.standard_normal(3)
+        return Twist(true.linear + error, true.angular)
+
+
+@fault(
+    "velocity-noise",
+    "the end-effector's sensed velocity has Gaussian noise SIGMA m/s per axis and a bias BIAS m/s (random direction);"
+    " the estimated pull, its change over a tick, gets the noise too",
+    "the speed rule (alpha) may release early on noise, the pull rule needs a pull lasting its dwell;"
+    " arrival checks may take longer",
+    Param("sigma", 0.005, 0.0, 0.1, "noise per axis, m/s"),
+    Param("bias", 0.0, 0.0, 0.1, "bias, m/s, in a direction drawn once"),
+)
+def _velocity(values: Mapping[str, float], rng: np.random.Generator) -> Injection:
+    return WrapPlant(lambda plant, clock: _NoisyVelocity(plant, clock, values["bias"], values["sigma"], rng))
