@@ -173,7 +173,7 @@ def run_handover(
         plant = faults.plant(world.robot, lambda: world.time)
         robot = Robot(plant, propulsion=faults.propulsion(PROPULSIONS[run.propulsion]()))
         episode = Episode(world, robot, run.impedance(), run.thresholds, run.targets())
-        episode.gripper = CheckedGripper(faults.gripper(world.gripper))
+        episode.gripper = CheckedGripper(faults.gripper(world.gripper, lambda: world.time))
         runner = EpisodeRunner(
             world,
             compiled,

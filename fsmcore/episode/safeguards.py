@@ -22,6 +22,7 @@ from typing_extensions import override
 
 from fsmcore.engine.interfaces import Gripper, HandCommand
 from fsmcore.episode.hand_source import HandSource, SceneView
+from fsmcore.geometry import norm
 
 HAND_REACH = 1.5
 """Farthest a hand target may be from the hand's rest pose (m): three times the way to the handover pose."""
@@ -67,13 +68,15 @@ class CheckedHandSource(HandSource):
 
 def _sane(command: HandCommand, view: SceneView) -> bool:
     pose = command.pose
-    finite = bool(np.isfinite(pose.position).all() and np.isfinite(pose.quaternion).all())
+    offset = pose.position - view.rest_pose.position
+    # Each coordinate first: the length of an absurd offset (1e300 m) would overflow.
+    within = bool(np.all(np.abs(offset) <= HAND_REACH)) and norm(offset) <= HAND_REACH
     return (
-        finite
+        within
+        and bool(np.isfinite(pose.quaternion).all())
+        and float(pose.quaternion @ pose.quaternion) > 0.5
         and math.isfinite(command.closure)
         and 0.0 <= command.closure <= 1.0
-        and float(pose.quaternion @ pose.quaternion) > 0.5
-        and pose.distance_to(view.rest_pose) <= HAND_REACH
     )
 
 

@@ -16,6 +16,7 @@ the calls it changes. All times are the world's simulated time.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
+from typing import Generic, TypeVar
 
 import numpy as np
 from typing_extensions import override
@@ -28,6 +29,8 @@ from fsmcore.geometry import Pose, Twist, Vector
 
 Clock = Callable[[], float]
 """The world's simulated time (s)."""
+
+T = TypeVar("T")
 
 
 class Injection:
@@ -50,7 +53,7 @@ class Injection:
         """The robot's body as its controller and the sequence's guards see and drive it."""
         return plant
 
-    def gripper(self, gripper: Gripper) -> Gripper:
+    def gripper(self, gripper: Gripper, clock: Clock) -> Gripper:
         """The gripper as the sequence's primitives and the monitors read and drive it."""
         return gripper
 
@@ -84,9 +87,9 @@ class Injections(Injection):
         return plant
 
     @override
-    def gripper(self, gripper: Gripper) -> Gripper:
+    def gripper(self, gripper: Gripper, clock: Clock) -> Gripper:
         for injection in self.injections:
-            gripper = injection.gripper(gripper)
+            gripper = injection.gripper(gripper, clock)
         return gripper
 
     @override
@@ -191,8 +194,9 @@ class PlantWrapper(FreeFlyer):
 class GripperWrapper(Gripper):
     """A gripper that passes every call to ``inner``; a fault overrides the readings it corrupts."""
 
-    def __init__(self, inner: Gripper) -> None:
+    def __init__(self, inner: Gripper, clock: Clock) -> None:
         self.inner = inner
+        self.clock = clock
 
     @override
     def open(self) -> None:
@@ -217,6 +221,26 @@ class GripperWrapper(Gripper):
     @override
     def object_detected(self) -> bool:
         return self.inner.object_detected()
+
+
+class PerTick(Generic[T]):
+    """One draw of ``draw`` per simulated instant: a sensor gives one reading per tick, whoever reads it.
+
+    The guards, the controller and the monitors then all see the same faulty reading at a tick.
+    """
+
+    def __init__(self, clock: Clock, draw: Callable[[], T]) -> None:
+        self.clock = clock
+        self.draw = draw
+        self._at: float | None = None
+        self._value: T | None = None
+
+    def __call__(self) -> T:
+        """The reading at the current simulated time: drawn at the first call of a tick, then the same."""
+        now = self.clock()
+        if self._value is None or now != self._at:
+            self._at, self._value = now, self.draw()
+        return self._value
 
 
 def window(rng: np.random.Generator, values: Mapping[str, float], duration: float) -> tuple[float, float]:
@@ -250,12 +274,12 @@ class WrapPlant(Injection):
 class WrapGripper(Injection):
     """Wraps the gripper with ``wrap``."""
 
-    def __init__(self, wrap: Callable[[Gripper], Gripper]) -> None:
+    def __init__(self, wrap: Callable[[Gripper, Clock], Gripper]) -> None:
         self.wrap = wrap
 
     @override
-    def gripper(self, gripper: Gripper) -> Gripper:
-        return self.wrap(gripper)
+    def gripper(self, gripper: Gripper, clock: Clock) -> Gripper:
+        return self.wrap(gripper, clock)
 
 
 class WrapPropulsion(Injection):

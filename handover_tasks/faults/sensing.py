@@ -17,19 +17,19 @@ from typing_extensions import override
 from fsmcore.engine.interfaces import FreeFlyer, Gripper
 from fsmcore.geometry import Twist
 from handover_tasks.faults.catalog import Param, fault
-from handover_tasks.faults.hooks import Clock, GripperWrapper, Injection, PlantWrapper, WrapGripper, WrapPlant
+from handover_tasks.faults.hooks import Clock, GripperWrapper, Injection, PerTick, PlantWrapper, WrapGripper, WrapPlant
 
 
 class _NoisyAperture(GripperWrapper):
-    def __init__(self, inner: Gripper, bias: float, sigma: float, nan_rate: float, rng: np.random.Generator) -> None:
-        super().__init__(inner)
-        self.bias, self.sigma, self.nan_rate, self.rng = bias, sigma, nan_rate, rng
+    def __init__(
+        self, inner: Gripper, clock: Clock, bias: float, sigma: float, nan_rate: float, rng: np.random.Generator
+    ) -> None:
+        super().__init__(inner, clock)
+        self.error = PerTick(clock, lambda: np.nan if rng.random() < nan_rate else bias + sigma * rng.standard_normal())
 
     @override
     def aperture(self) -> float:
-        if self.nan_rate and self.rng.random() < self.nan_rate:
-            return float("nan")
-        return self.inner.aperture() + self.bias + self.sigma * float(self.rng.standard_normal())
+        return self.inner.aperture() + float(self.error())
 
 
 @fault(
@@ -40,7 +40,7 @@ class _NoisyAperture(GripperWrapper):
     Param("bias", 0.0, -0.3, 0.3, "bias, fraction of full opening"),
 )
 def _aperture(values: Mapping[str, float], rng: np.random.Generator) -> Injection:
-    return WrapGripper(lambda gripper: _NoisyAperture(gripper, values["bias"], values["sigma"], 0.0, rng))
+    return WrapGripper(lambda gripper, clock: _NoisyAperture(gripper, clock, values["bias"], values["sigma"], 0.0, rng))
 
 
 @fault(
@@ -50,19 +50,19 @@ def _aperture(values: Mapping[str, float], rng: np.random.Generator) -> Injectio
     Param("rate", 0.1, 0.0, 1.0, "probability that a reading is NaN"),
 )
 def _aperture_nan(values: Mapping[str, float], rng: np.random.Generator) -> Injection:
-    return WrapGripper(lambda gripper: _NoisyAperture(gripper, 0.0, 0.0, values["rate"], rng))
+    return WrapGripper(lambda gripper, clock: _NoisyAperture(gripper, clock, 0.0, 0.0, values["rate"], rng))
 
 
 class _NoisyPalm(GripperWrapper):
-    def __init__(self, inner: Gripper, miss: float, ghost: float, rng: np.random.Generator) -> None:
-        super().__init__(inner)
-        self.miss, self.ghost, self.rng = miss, ghost, rng
+    def __init__(self, inner: Gripper, clock: Clock, miss: float, ghost: float, rng: np.random.Generator) -> None:
+        super().__init__(inner, clock)
+        self.miss, self.ghost = miss, ghost
+        self.chance = PerTick(clock, rng.random)
 
     @override
     def object_detected(self) -> bool:
         seen = self.inner.object_detected()
-        flip = self.miss if seen else self.ghost
-        return seen != bool(self.rng.random() < flip)
+        return seen != bool(self.chance() < (self.miss if seen else self.ghost))
 
 
 @fault(
@@ -73,21 +73,20 @@ class _NoisyPalm(GripperWrapper):
     Param("ghost", 0.02, 0.0, 1.0, "probability of seeing an object that is not there"),
 )
 def _palm(values: Mapping[str, float], rng: np.random.Generator) -> Injection:
-    return WrapGripper(lambda gripper: _NoisyPalm(gripper, values["miss"], values["ghost"], rng))
+    return WrapGripper(lambda gripper, clock: _NoisyPalm(gripper, clock, values["miss"], values["ghost"], rng))
 
 
 class _NoisyVelocity(PlantWrapper):
     def __init__(self, inner: FreeFlyer, clock: Clock, bias: float, sigma: float, rng: np.random.Generator) -> None:
         super().__init__(inner, clock)
-        self.bias, self.sigma, self.rng = bias, sigma, rng
-        self.direction = rng.standard_normal(3)
-        self.direction /= np.linalg.norm(self.direction)
+        direction = rng.standard_normal(3)
+        offset = bias * direction / np.linalg.norm(direction)
+        self.error = PerTick(clock, lambda: offset + sigma * rng.standard_normal(3))
 
     @override
     def ee_twist(self) -> Twist:
         true = self.inner.ee_twist()
-        error = self.bias * self.direction + self.sigma * self.rng.standard_normal(3)
-        return Twist(true.linear + error, true.angular)
+        return Twist(true.linear + self.error(), true.angular)
 
 
 @fault(
