@@ -39,6 +39,11 @@ def test_every_fault_says_what_it_does_and_what_the_robot_should_do_and_its_defa
         assert param.read(repr(param.default)) == param.default
 
 
+def test_docs_faults_describes_every_fault() -> None:
+    text = (Path(__file__).parents[2] / "docs" / "faults.md").read_text()
+    assert all(f"| `{name}` |" in text for name in FAULTS)
+
+
 def test_a_choice_written_canonically_reads_back_the_same() -> None:
     choice = parse_fault(" bump: duration=0.5 , low=10")
     assert choice.text == "bump:low=10,duration=0.5"
@@ -59,7 +64,7 @@ def test_a_choice_written_canonically_reads_back_the_same() -> None:
     ],
 )
 def test_a_bad_fault_is_refused_in_one_line(text: str, says: str, capsys: pytest.CaptureFixture[str]) -> None:
-    with pytest.raises(FaultError, match="."):
+    with pytest.raises(FaultError):
         parse_fault(text)
     assert says in bad_input_error(["run", "--fault", text], capsys)
 
@@ -125,11 +130,12 @@ def test_a_tracker_dropout_holds_the_hand_at_its_last_frame_for_the_gap_only() -
     while world.time < 1.0:
         positions.append((world.time, source.command(view).pose.position[0]))
         world.step(16)
+    before = [x for t, x in positions if t < 0.2]
     held = {x for t, x in positions if 0.2 <= t < 0.7}
-    assert len(held) == 1
-    assert held == {x for t, x in positions if t < 0.2}.intersection(held) or max(t for t, _ in positions) >= 0.7
     after = [x for t, x in positions if t >= 0.7]
-    assert after and min(after) > held.pop()
+    assert held == {before[-1]}  # the last frame before the gap, for the whole gap
+    assert after
+    assert min(after) > before[-1]  # and the hand follows the person again after it
     assert source.report()["fault_frames_missing"] == sum(1 for t, _ in positions if 0.2 <= t < 0.7)
 
 
