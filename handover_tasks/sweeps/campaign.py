@@ -6,8 +6,8 @@ release rule over a population (``docs/faults.md``). Its numbers, overall and
 per fault, are read from the dataset's rows:
 
 * ``hangs``: episodes that reached no terminal within their time budget (the
-  runner stopped them at the budget: every state of a shipped sequence has a
-  timeout, so a budget reached is a machine that got stuck);
+  runner stopped them at the budget: every state of a shipped sequence that
+  waits for the person has a timeout, so a budget reached is a machine stuck);
 * ``crashes``: episodes an exception came out of (the row's ``error``);
 * ``invariant_violations``: episodes a runtime monitor aborted
   (``fsmcore.episode.monitors``: the invariants and the hand-force limit);
