@@ -23,6 +23,7 @@ from fsmcore.engine.registry import make_world
 from fsmcore.engine.scene import SceneSpec
 from fsmcore.episode.hand_source import HandSource
 from fsmcore.episode.runner import EpisodeResult, EpisodeRunner, Monitor, RunConfig, TickObserver
+from fsmcore.episode.safeguards import CheckedGripper, CheckedHandSource
 from fsmcore.episode.summary import episode_summary
 from fsmcore.errors import ConfigError
 from fsmcore.machine.catalog import Catalog
@@ -33,6 +34,7 @@ from fsmcore.machine.primitives import CATALOG
 from fsmcore.machine.validation import compile_checked
 from handover_tasks.arms import AFT_TOWARDS_PERSON, ARMS, IMPEDANCE_LAWS
 from handover_tasks.behaviors import BEHAVIORS
+from handover_tasks.faults import FaultChoice, injections
 from handover_tasks.metrics import run_metrics
 from handover_tasks.participants import make_hand_source
 from handover_tasks.participants.recording import samples_from_trace, write_recording
@@ -70,6 +72,7 @@ class HandoverRun:
             e.g. the scripted miss ``sequences.robot_to_robot_receiver(impatient=True)``.
         saturation_aware: the saturation-aware impedance law (``fsmcore.control.thrust_share``): the
             behavior gets a share of the thrust in proportion to its stiffness, its wrench kept in direction.
+        faults: injected into the run, in order (``handover_tasks.faults``; ``docs/faults.md``).
     """
 
     task: str = "robot-to-human"
@@ -90,6 +93,7 @@ class HandoverRun:
     impedance_law: str = "fixed-arm"
     partner_sequence: SequenceSpec | None = None
     saturation_aware: bool = False
+    faults: tuple[FaultChoice, ...] = ()
 
     def __post_init__(self) -> None:
         self.impedance()  # refuses, before anything runs, gains the control rate cannot hold
@@ -189,6 +193,7 @@ class HandoverRun:
             **({"arm": self.arm} if self.perching else {}),
             **({"impedance": self.impedance_law} if IMPEDANCE_LAWS[self.impedance_law] is not None else {}),
             "thrust_share": self.impedance().thrust_share,
+            "faults": [fault.text for fault in self.faults],
         }
 
 
@@ -207,21 +212,29 @@ def run_handover(
         monitors: checked at every tick instead of the default ones (the hand-force limit and every
             invariant of ``fsmcore.episode.monitors``); they keep state, so pass fresh ones for each episode.
 
+    The run's faults enter through their hooks (``handover_tasks.faults.hooks``), and the hand source
+    and the gripper the sequence reads pass through the safeguards (``fsmcore.episode.safeguards``).
+
     Raises:
         SequenceError: the sequence does not validate (``HandoverRun.compiled``); nothing has run.
         HandSourceError: when the hand source cannot start (a tracker that does not answer).
         UnfitParticipantError: ``run.participant`` names a scripted participant that does not fit the task.
     """
     task = TASKS[run.task]
+    faults = injections(run.faults, run.seed)
     layout = task.layout(run.scene.object)
-    spec = run.robot_scene().with_layout(replace(layout, robot_base=AFT_TOWARDS_PERSON) if run.perching else layout)
+    spec = faults.scene(
+        run.robot_scene().with_layout(replace(layout, robot_base=AFT_TOWARDS_PERSON) if run.perching else layout)
+    )
     compiled = run.compiled
-    source = hand_source or make_hand_source(run.participant_name, task=run.task)
+    source = CheckedHandSource(faults.hand_source(hand_source or make_hand_source(run.participant_name, task=run.task)))
     world = make_world(run.backend, spec)
     try:
-        robot = Robot(world.robot, propulsion=PROPULSIONS[run.propulsion]())
+        plant = faults.plant(world.robot, lambda: world.time)
+        robot = Robot(plant, propulsion=faults.propulsion(PROPULSIONS[run.propulsion]()))
         whole_body = IMPEDANCE_LAWS[run.impedance_law]
         episode = Episode(world, robot, run.impedance(), run.thresholds, run.targets(), whole_body=whole_body)
+        episode.gripper = CheckedGripper(faults.gripper(world.gripper, lambda: world.time))
         partners = [
             (
                 partner_compiled,

@@ -13,7 +13,8 @@ from pathlib import Path
 
 from fsmcore.checks import require_one_of
 from fsmcore.engine.scene import partner_name
-from handover_tasks.cli.common import deliver, output_file, report_written, task_or_all, write_files
+from handover_tasks.arguments import output_file
+from handover_tasks.cli.common import deliver, report_written, task_or_all, write_files
 from handover_tasks.cli.diagram import ARM_VARIANTS, add_arm_argument, arm_options
 from handover_tasks.sequence_files import export, export_partner
 from handover_tasks.tasks import TASKS

@@ -7,7 +7,7 @@ import contextlib
 from pathlib import Path
 
 from fsmcore.episode.runner import TickObserver
-from handover_tasks.cli.common import InputError, number_in, output_file, port
+from handover_tasks.arguments import InputError, number_in, output_file, port
 from handover_tasks.logs import DEFAULT_PORT, FoxgloveRecorder, LiveServerError
 
 

@@ -7,7 +7,7 @@ import contextlib
 
 from fsmcore.engine.view import display_available
 from fsmcore.episode.runner import TickObserver
-from handover_tasks.cli.common import InputError, number_in, output_file
+from handover_tasks.arguments import InputError, number_in, output_file
 from handover_tasks.viewing import VIDEO_SUFFIXES, LiveWindow, VideoRecorder
 
 
