@@ -18,8 +18,9 @@ from fsmcore.control.impedance import ImpedanceBehavior, diagonal_stiffness
 from fsmcore.control.propulsion import PROPULSIONS
 from fsmcore.control.robot import Robot
 from fsmcore.control.sampling import require_stable_at
+from fsmcore.engine.interfaces import FreeFlyer
 from fsmcore.engine.registry import make_world
-from fsmcore.engine.scene import SceneSpec
+from fsmcore.engine.scene import Layout, SceneSpec
 from fsmcore.episode.hand_source import HandSource
 from fsmcore.episode.runner import EpisodeResult, EpisodeRunner, Monitor, RunConfig, TickObserver
 from fsmcore.episode.summary import episode_summary
@@ -30,7 +31,7 @@ from fsmcore.machine.context import Episode, Target, Thresholds
 from fsmcore.machine.declaration import SequenceSpec
 from fsmcore.machine.primitives import CATALOG
 from fsmcore.machine.validation import compile_checked
-from handover_tasks.arms import AFT_TOWARDS_PERSON, ARMS, IMPEDANCE_LAWS
+from handover_tasks.arms import ARMS, IMPEDANCE_LAWS, aft_forward
 from handover_tasks.behaviors import BEHAVIORS
 from handover_tasks.metrics import run_metrics
 from handover_tasks.participants import make_hand_source
@@ -107,6 +108,14 @@ class HandoverRun:
         """``options``, asking the task's sequence to deploy and stow Astrobee's arm when the robot has it."""
         return replace(self.options, perching_arm=True) if self.perching else self.options
 
+    def layout(self) -> Layout:
+        """The task's layout; with Astrobee's arm every robot turned to face with its aft bay (``aft_forward``)."""
+        layout = TASKS[self.task].layout(self.scene.object)
+        if not self.perching:
+            return layout
+        partners = tuple(aft_forward(start) for start in layout.partners)
+        return replace(layout, robot_base=aft_forward(layout.robot_base), partners=partners)
+
     def targets(self) -> Mapping[str, Target]:
         """The task's named targets, for ``move_to``; two robots meet straight in (``MEETING_STANDOFF``)."""
         return targets(HANDOVER_POSE, self.options.retreat, self._standoff)
@@ -136,7 +145,7 @@ class HandoverRun:
         partner = TASKS[self.task].partner
         if partner is None:
             return ()
-        declaration = self.partner_sequence or partner.build(self.options)
+        declaration = self.partner_sequence or partner.build(self.sequence_options())
         return (compile_checked(declaration, self.catalog, targets=self.targets().keys()),)
 
     def partner_targets(self) -> Mapping[str, Target]:
@@ -206,8 +215,7 @@ def run_handover(
         UnfitParticipantError: ``run.participant`` names a scripted participant that does not fit the task.
     """
     task = TASKS[run.task]
-    layout = task.layout(run.scene.object)
-    spec = run.robot_scene().with_layout(replace(layout, robot_base=AFT_TOWARDS_PERSON) if run.perching else layout)
+    spec = run.robot_scene().with_layout(run.layout())
     compiled = run.compiled
     source = hand_source or make_hand_source(run.participant_name, task=run.task)
     world = make_world(run.backend, spec)
@@ -248,14 +256,21 @@ def run_handover(
         result = runner.run()
         result.extra.update(source.report())
         if run.perching:
-            angles = world.robot.arm_joint_positions().tolist()
-            result.extra["arm_at_end"] = dict(zip(("tilt", "pan"), angles, strict=True))
+            result.extra["arm_at_end"] = _arm_at_end(world.robot)
+            if partners:
+                arms = {partner.name: _arm_at_end(partner.robot) for partner in world.partners}
+                result.extra["partner_arm_at_end"] = arms
         if partners:
             result.extra["object_held_by"] = sorted(world.holding())
             result.extra["partner_sequences"] = [compiled.sequence.name for compiled in run.compiled_partners]
         return result
     finally:
         world.close()
+
+
+def _arm_at_end(robot: FreeFlyer) -> dict[str, float]:
+    """A robot's arm angles (rad) when the episode ended, by joint name, as ``summary.json`` gives them."""
+    return dict(zip(("tilt", "pan"), robot.arm_joint_positions().tolist(), strict=True))
 
 
 def write_outputs(run: HandoverRun, result: EpisodeResult, out: Path) -> list[Path]:

@@ -8,10 +8,11 @@ observer sees the episode. Between two ticks the physics advances by a whole
 number of its own steps with every command held. A scene with partner robots (``World.partners``)
 runs one machine per robot: each steps after the first robot's, each robot's controller after the
 first's, and the partners' series is recorded after the trace's row (``fsmcore.episode.crew``); the
-runtime monitors watch the first robot's machine. All times are simulated: state timeouts, the episode's
-time budget and the trace count ``World.time``; the wall clock only reports how
-long the run took. After every step the world's grip changes (``World.latch_events``)
-join the episode's event log. Every episode ends with a cause
+runtime monitors watch the first robot's machine, then each partner's invariants
+(``fsmcore.episode.monitors.invariants`` of its sequence: its arm's limits too) watch its own.
+All times are simulated: state timeouts, the episode's time budget and the trace count
+``World.time``; the wall clock only reports how long the run took. After every step the
+world's grip changes (``World.latch_events``) join the episode's event log. Every episode ends with a cause
 (``fsmcore.episode.causes.Cause``, the first that applies; ``docs/outcomes.md``)
 and the outcome it implies:
 
@@ -195,7 +196,8 @@ class EpisodeRunner:
             compiled sequence and its episode (named after the partner, sharing ``episode``'s log). Each
             tick every machine steps, the first robot's first, then every robot's controller; the
             episode ends once every machine is in a terminal, and a partner's abort, timeout or
-            exhausted retries are the episode's.
+            exhausted retries are the episode's. Each partner's invariants watch it after ``monitors``
+            (none when ``monitors`` is given: those replace the defaults for the first robot alone).
     """
 
     def __init__(
@@ -229,8 +231,19 @@ class EpisodeRunner:
         self._timed_out = False
         self._unstable = False
         self.trace = Trace(episode.log, int(self.config.time_budget * self.config.control_rate) // 4)
+        # A partner's own invariants watch its machine and its arm; monitors given instead of the
+        # defaults (a test's) are the first robot's alone.
         self.partners = tuple(
-            EpisodeRunner(world, compiled, crewmate, hand_source, success, handover_pose, self.config, ())
+            EpisodeRunner(
+                world,
+                compiled,
+                crewmate,
+                hand_source,
+                success,
+                handover_pose,
+                self.config,
+                invariants(compiled) if monitors is None else (),
+            )
             for compiled, crewmate in partners
         )
         self.crew = CrewTrace([(runner.episode.name, runner.episode.robot) for runner in self.partners])
@@ -295,11 +308,13 @@ class EpisodeRunner:
         self.trace.record(self.world, self.episode.robot, command)
         if self.partners:
             self.crew.record(self.world)
-        for monitor in self.monitors:
-            violation = monitor.check(self.episode)
-            if violation is not None:
-                self._abort(f"{monitor.name}: {violation}")
-                return
+        for runner in (self, *self.partners):
+            for monitor in runner.monitors:
+                violation = monitor.check(runner.episode)
+                if violation is not None:
+                    robot = f"{runner.episode.name}: " if runner.episode.name else ""
+                    self._abort(f"{monitor.name}: {robot}{violation}")
+                    return
         for observer in self.observers:
             observer.on_tick(self.episode)
 

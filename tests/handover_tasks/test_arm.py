@@ -3,8 +3,9 @@
 Each shipped task runs with the arm: it deploys in the approach, stows in the
 retraction, and the handover still succeeds by the task's own criterion, read
 from the physics. The ``arm_limits`` monitor watches every episode; a scripted
-primitive that drives the arm faster than its limit is aborted by it, and the
-same primitive within the limit is not. Whole-body impedance control (``--impedance whole-body``) runs a
+primitive that drives the arm faster than its limit is aborted by it, on the
+first robot or on a partner (robot-to-robot), and the same primitive within the
+limit is not. Whole-body impedance control (``--impedance whole-body``) runs a
 handover with the arm's joints in the loop.
 """
 
@@ -33,16 +34,31 @@ def _arm_run(task: str, backend: str, impedance_law: str = "fixed-arm") -> Episo
     return run_handover(HandoverRun(task=task, backend=backend, arm="astrobee", impedance_law=impedance_law))
 
 
-def _assert_stowed_after_deploying(result: EpisodeResult) -> None:
-    deployed, stowed = result.trace.first(Event.ARM_DEPLOY), result.trace.first(Event.ARM_STOW)
-    assert deployed is not None, result.trace.event_names()
-    assert stowed is not None, result.trace.event_names()
-    assert deployed.t < stowed.t
-    at_end = result.extra["arm_at_end"]
+def _assert_stowed(at_end: object) -> None:
     assert isinstance(at_end, dict)
     assert np.allclose([at_end["tilt"], at_end["pan"]], ARM.stowed, atol=0.01), at_end
-    assert result.trace.timeline[-1].path == "done"
-    assert result.trace.timeline[-2].state == "stow_arm"
+
+
+def _assert_stowed_after_deploying(result: EpisodeResult) -> None:
+    """Every robot of the scene deployed its arm, then stowed it as its last state, and ends stowed."""
+    partners = result.extra.get("partner_arm_at_end", {})
+    assert isinstance(partners, dict)
+    prefixes = [f"{name}." for name in partners]
+    for prefix in ("", *prefixes):
+        deployed, stowed = result.trace.first(prefix + Event.ARM_DEPLOY), result.trace.first(prefix + Event.ARM_STOW)
+        assert deployed is not None, result.trace.event_names()
+        assert stowed is not None, result.trace.event_names()
+        assert deployed.t < stowed.t
+        own = [
+            entry
+            for entry in result.trace.timeline
+            if (entry.path.startswith(prefix) if prefix else not entry.path.startswith(tuple(prefixes)))
+        ]
+        assert own[-1].path == f"{prefix}done"
+        assert own[-2].state == "stow_arm"
+    _assert_stowed(result.extra["arm_at_end"])
+    for at_end in partners.values():
+        _assert_stowed(at_end)
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
@@ -90,6 +106,18 @@ def test_arm_limits_monitor(backend: str, goal: tuple[float, float], speed: floa
         assert result.outcome is Outcome.ABORTED
         assert result.reason.startswith("arm_limits: arm joint tilt"), result.reason
         assert violation in result.reason
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_arm_limits_monitor_watches_the_partner_robot_too(backend: str) -> None:
+    sequence, catalog = _scripted((0.0, 0.0), 0.5)
+    run = HandoverRun(
+        task="robot-to-robot", backend=backend, arm="astrobee", partner_sequence=sequence, catalog=catalog
+    )
+    result = run_handover(run)
+    assert result.outcome is Outcome.ABORTED
+    assert result.reason.startswith("arm_limits: robot2: arm joint tilt"), result.reason
+    assert "above its speed limit" in result.reason
 
 
 @pytest.mark.parametrize(

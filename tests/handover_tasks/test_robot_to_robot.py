@@ -1,7 +1,8 @@
 """Robot-to-robot handover on the real engines: the receiving robot ends holding the object alone.
 
 Who holds the object comes from the contacts of the physics (``World.holding``); both robots'
-states are in the one timeline, the partner's prefixed by its name.
+states are in the one timeline, the partner's prefixed by its name. With Astrobee's arm both robots
+start turned to face with their aft bay, deploy, hand over and stow.
 """
 
 from __future__ import annotations
@@ -11,10 +12,11 @@ import functools
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from fsmcore.engine.interfaces import Holder
-from fsmcore.engine.scene import CARGO_BAG, SceneSpec
+from fsmcore.engine.scene import CARGO_BAG, PerchingArm, SceneSpec
 from fsmcore.episode.runner import EpisodeResult, Outcome
 from fsmcore.machine.events import Event
 from handover_tasks.cli import main
@@ -30,17 +32,19 @@ RECEIVER = "robot2"
 
 @functools.cache
 def handover(backend: str, variant: str = "") -> EpisodeResult:
-    """One robot-to-robot episode: the default, with the cargo bag (``bag``) or with the scripted miss (``miss``)."""
-    scene = SceneSpec(object=CARGO_BAG) if variant == "bag" else SceneSpec()
+    """One robot-to-robot episode: the default, with the cargo bag (``bag``), with the scripted miss
+    (``miss``), with Astrobee's arm on both robots (``arm``) or both (``arm+bag``)."""
+    scene = SceneSpec(object=CARGO_BAG) if "bag" in variant else SceneSpec()
     partner = robot_to_robot_receiver(impatient=True) if variant == "miss" else None
-    return run_handover(HandoverRun(task=TASK, backend=backend, scene=scene, partner_sequence=partner))
+    arm = "astrobee" if "arm" in variant else "paper"
+    return run_handover(HandoverRun(task=TASK, backend=backend, scene=scene, partner_sequence=partner, arm=arm))
 
 
 def paths(result: EpisodeResult) -> list[str]:
     return [entry.path for entry in result.trace.timeline]
 
 
-@pytest.mark.parametrize("variant", ["", "bag", "miss"])
+@pytest.mark.parametrize("variant", ["", "bag", "miss", "arm", "arm+bag"])
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_the_receiving_robot_ends_holding_the_object_alone(backend: str, variant: str) -> None:
     result = handover(backend, variant)
@@ -84,6 +88,25 @@ def test_the_scripted_miss_closes_on_nothing_and_retries(backend: str) -> None:
     crew = result.crew
     assert crew is not None
     assert min(crew.column(f"{RECEIVER}_gripper_aperture")) < 0.05
+
+
+@pytest.mark.parametrize("variant", ["arm", "arm+bag"])
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_with_astrobees_arm_each_robot_grasps_between_deploying_and_stowing(backend: str, variant: str) -> None:
+    result = handover(backend, variant)
+    for prefix in ("", f"{RECEIVER}."):
+        deployed, stowed = result.trace.first(prefix + Event.ARM_DEPLOY), result.trace.first(prefix + Event.ARM_STOW)
+        closed = result.trace.first(prefix + Event.GRIPPER_CLOSE)
+        assert deployed is not None, result.trace.event_names()
+        assert closed is not None, result.trace.event_names()
+        assert stowed is not None, result.trace.event_names()
+        assert deployed.t < closed.t < stowed.t
+    partners = result.extra["partner_arm_at_end"]
+    assert isinstance(partners, dict)
+    assert list(partners) == [RECEIVER]
+    for at_end in (result.extra["arm_at_end"], partners[RECEIVER]):
+        assert isinstance(at_end, dict)
+        assert np.allclose([at_end["tilt"], at_end["pan"]], PerchingArm().stowed, atol=0.01), at_end
 
 
 def test_the_robots_moved_apart_and_the_bag_is_heavier() -> None:
