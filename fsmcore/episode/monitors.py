@@ -83,11 +83,20 @@ class EventInvariant:
         self._seen = 0
 
     def check(self, episode: Episode) -> str | None:
-        """The first violation among the new events and this tick, or None."""
+        """The first violation among the new events and this tick, or None.
+
+        A partner's episode shares the first robot's log: it judges its own events alone, their
+        prefix (``Episode.prefix``) taken off, so that each robot's invariants read as one robot's.
+        """
         events = episode.log.events
+        prefix = episode.prefix
         while self._seen < len(events):
             entry = events[self._seen]
             self._seen += 1
+            if prefix:
+                if not entry.event.startswith(prefix):
+                    continue
+                entry = EventEntry(entry.t, entry.event.removeprefix(prefix), entry.detail)
             violation = self.on_event(entry, episode)
             if violation is not None:
                 return violation
@@ -220,7 +229,9 @@ class ReleaseCondition:
         if aperture <= thresholds.beta:
             return None
         speed = episode.robot.plant.ee_twist().speed
-        signalled = next((entry.t for entry in reversed(episode.log.events) if entry.event == Event.SIGNAL), None)
+        signalled = next(
+            (entry.t for entry in reversed(episode.log.events) if entry.event == episode.prefix + Event.SIGNAL), None
+        )
         if speed > thresholds.alpha or (signalled is not None and peer_grasp_confirmed_since(episode, signalled)):
             return None
         return (
