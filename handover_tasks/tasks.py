@@ -55,8 +55,13 @@ def targets(handover: Pose, retreat: float, standoff: float | None = None) -> Ma
 
 HAND_PARKED = Pose.of((0.4, 1.2, 0.0), facing(-0.5 * np.pi))
 """Where the person's hand waits in a task without the person: well clear of both robots' paths."""
-MEETING_STANDOFF = 0.15
-"""Two robots fly their last this far (m) straight in to the handover location."""
+MEETING_STANDOFF = 0.25
+"""Two robots fly their last this far (m) straight in to the handover location.
+
+The giver starts that leg up to 3 cm off its line with a heavy object swinging in its gripper; at
+0.15 m Astrobee's arm carrying the cargo bag had not closed the error when the bag met the
+receiver's finger (docs/robot_to_robot.md).
+"""
 RECEIVER_START = Pose.of((2.0, 0.0, 0.0), facing(np.pi))
 """Where the receiving robot's body starts in robot-to-robot: facing the giver across the handover location."""
 
