@@ -13,13 +13,14 @@ import pytest
 from fsmcore.control.motion import MotionLimits
 from fsmcore.control.robot import Robot
 from fsmcore.episode.causes import Cause
-from fsmcore.episode.monitors import invariants
+from fsmcore.episode.monitors import ImpedanceAlternates, invariants
 from fsmcore.episode.runner import EpisodeResult, EpisodeRunner, Outcome, RunConfig, Verdict
 from fsmcore.geometry import Pose
 from fsmcore.machine.catalog import Catalog
 from fsmcore.machine.compiler import CompiledSequence
 from fsmcore.machine.context import Episode, Thresholds
 from fsmcore.machine.declaration import Call, Exit, Phase, Retry, SequenceSpec, State, Terminal, call
+from fsmcore.machine.events import Event
 from tests.doubles import STIFF, FlagWorld, StillHand, flag_catalog
 
 FAST = MotionLimits(speed=2.0, acceleration=4.0, angular_speed=2.0, angular_acceleration=4.0)
@@ -200,3 +201,16 @@ def test_the_invariants_are_on_unless_the_caller_chooses(monitors: tuple[()] | N
         world, compiled, episode, StillHand(), lambda _w, _t: Verdict(True), Pose(), monitors=monitors
     )
     assert (runner.run().outcome is Outcome.ABORTED) is (monitors is None)
+
+
+def test_a_partners_event_invariants_judge_its_own_events_alone() -> None:
+    world = FlagWorld()
+    first = Episode(world, Robot(world.robot, FAST), STIFF, Thresholds(), {})
+    partner = Episode(world, Robot(world.robot, FAST), STIFF, Thresholds(), {}, log=first.log, name="robot2")
+    monitor = ImpedanceAlternates()
+    first.emit(Event.IC_ON)  # the first robot's switch: not the partner's
+    assert monitor.check(partner) is None
+    partner.emit(Event.IC_OFF)  # the partner switching off what it never switched on
+    violation = monitor.check(partner)
+    assert violation is not None
+    assert "off" in violation
