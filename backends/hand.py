@@ -13,20 +13,21 @@ from __future__ import annotations
 
 import math
 from abc import abstractmethod
+from collections.abc import Iterable
 
 from typing_extensions import override
 
 from backends.model import hand_joint_targets
 from fsmcore.engine.interfaces import Hand, HandCommand
 from fsmcore.engine.scene import HandSpec
-from fsmcore.geometry import Pose, Vector
+from fsmcore.geometry import Pose
 
 _SHARE_FLOOR = 1.0 / 3.0
 """Each slide's share of the budget is never below what this fraction of the budget, on every axis, would give:
 a hand moving freely along one axis can still correct the others within the tick."""
 
 
-def slide_limits(demand: Vector, budget: float) -> list[float]:
+def slide_limits(demand: Iterable[float], budget: float) -> list[float]:
     """Per-slide force limits (N) whose root sum of squares is ``budget``, shared after ``demand``'s direction.
 
     Args:
@@ -34,7 +35,7 @@ def slide_limits(demand: Vector, budget: float) -> list[float]:
         budget: the most force (N) the hand may exert, on the magnitude.
     """
     floor = (_SHARE_FLOOR * budget) ** 2
-    squares = [float(value) ** 2 + floor for value in demand]
+    squares = [value * value + floor for value in demand]
     total = sum(squares)
     return [budget * math.sqrt(square / total) for square in squares]
 
@@ -58,8 +59,14 @@ class ServoHand(Hand):
         self._closure_command = min(max(float(command.closure), 0.0), 1.0)
         opening = (1.0 - self._closure_command) * spec.pad_travel
         budget = spec.max_force if command.force is None else min(command.force, spec.max_force)
-        demand = spec.position_gain * (command.pose.position - self.pose().position)
-        demand -= spec.position_damping * self.twist().linear
+        # On floats: three numpy operations on 3-vectors would cost more than the whole law.
+        gain, damping = spec.position_gain, spec.position_damping
+        demand = [
+            gain * (target - position) - damping * speed
+            for target, position, speed in zip(
+                command.pose.position.tolist(), self.pose().position.tolist(), self.twist().linear.tolist(), strict=True
+            )
+        ]
         self._set_targets(
             [*hand_joint_targets(command.pose, self._rest), opening, opening], slide_limits(demand, budget)
         )

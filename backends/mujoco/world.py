@@ -273,8 +273,7 @@ class MujocoHand(ServoHand):
     @override
     def _set_targets(self, targets: list[float], slide_limits: list[float]) -> None:
         self._data.ctrl[self._actuators] = targets
-        limits = np.asarray(slide_limits)
-        self._model.actuator_forcerange[self._force] = np.column_stack((-limits, limits))
+        self._model.actuator_forcerange[self._force] = [[-limit, limit] for limit in slide_limits]
 
     @override
     def _pad_opening(self) -> float:
