@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -63,7 +64,8 @@ def quat_mul(a: Vector, b: Vector) -> Vector:
 
 def quat_conj(quat: Vector) -> Vector:
     """Conjugate, the inverse of a unit quaternion."""
-    return np.array([quat[0], -quat[1], -quat[2], -quat[3]])
+    w, x, y, z = quat.tolist()
+    return np.array([w, -x, -y, -z])
 
 
 def quat_to_mat(quat: Vector) -> Vector:
@@ -159,10 +161,12 @@ class Pose:
         """Build a pose from any sequences, validating sizes and finiteness."""
         return Pose(as_vector(position, 3, "position"), normalize_quat(as_vector(quaternion, 4, "quaternion")))
 
-    @property
+    @cached_property
     def rotation(self) -> Vector:
-        """The orientation as a 3x3 rotation matrix."""
-        return quat_to_mat(self.quaternion)
+        """The orientation as a 3x3 rotation matrix, read-only (computed once: a pose is read several times a tick)."""
+        matrix = quat_to_mat(self.quaternion)
+        matrix.flags.writeable = False
+        return matrix
 
     def compose(self, other: Pose) -> Pose:
         """``self * other``: ``other`` expressed in this pose's frame, mapped out of it."""

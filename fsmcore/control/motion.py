@@ -26,7 +26,6 @@ from fsmcore.geometry import (
     orientation_error,
     quat_from_axis_angle,
     quat_mul,
-    quat_to_mat,
 )
 
 
@@ -128,12 +127,15 @@ class StraightLine:
         """The reference at simulated time ``now``."""
         s, s_dot, s_ddot = self._profile.sample(now - self.start_time)
         turn = quat_from_axis_angle(self._axis, s * self._angle)
-        pose = Pose(self.start.position + s * self._delta, normalize_quat(quat_mul(turn, self.start.quaternion)))
+        # On floats, each array made once: the same products as on arrays, without numpy's cost per operation.
+        delta, rotation = self._delta.tolist(), self._rotation.tolist()
+        position = [start + s * step for start, step in zip(self.start.position.tolist(), delta, strict=True)]
+        pose = Pose(np.array(position), normalize_quat(quat_mul(turn, self.start.quaternion)))
         return Reference(
             pose,
-            Twist(s_dot * self._delta, s_dot * self._rotation),
-            s_ddot * self._delta,
-            s_ddot * self._rotation,
+            Twist(np.array([s_dot * step for step in delta]), np.array([s_dot * step for step in rotation])),
+            np.array([s_ddot * step for step in delta]),
+            np.array([s_ddot * step for step in rotation]),
         )
 
 
@@ -159,21 +161,29 @@ class PoseTracker:
         """Body force and world-frame torque that steer ``pose``/``twist`` onto ``reference``.
 
         Runs at every control tick on 3-vectors, where each numpy operation costs
-        about a microsecond: the linear and angular terms are taken in one product.
+        about a microsecond: the errors are taken on floats and weighed in one
+        product (numpy's, whose fused multiply-adds floats could not repeat), and
+        the inertia turns both angular vectors at once.
         """
+        omega = twist.angular.tolist()
         stacked = np.array(
             (
-                reference.linear_acceleration,
-                reference.pose.position - pose.position,
-                reference.twist.linear - twist.linear,
-                reference.angular_acceleration,
-                orientation_error(reference.pose.quaternion, pose.quaternion),
-                reference.twist.angular - twist.angular,
+                reference.linear_acceleration.tolist(),
+                _difference(reference.pose.position, pose.position),
+                _difference(reference.twist.linear, twist.linear),
+                reference.angular_acceleration.tolist(),
+                orientation_error(reference.pose.quaternion, pose.quaternion).tolist(),
+                [target - rate for target, rate in zip(reference.twist.angular.tolist(), omega, strict=True)],
             )
         )
         linear, angular = (self._gains @ stacked.reshape(2, 3, 3))[:, 0, :]
-        rotation = quat_to_mat(pose.quaternion)
+        rotation = pose.rotation
         # I_world [alpha, omega] = R I_body R^T [alpha, omega], both at once.
-        inertial = rotation @ (self._body_inertia @ (rotation.T @ np.column_stack((angular, twist.angular))))
+        inertial = rotation @ (self._body_inertia @ (rotation.T @ np.array((angular, omega)).T))
         torque = inertial[:, 0] + cross(twist.angular, inertial[:, 1])
         return self._mass * linear, torque
+
+
+def _difference(a: Vector, b: Vector) -> list[float]:
+    """``a - b`` of two 3-vectors, on floats."""
+    return [x - y for x, y in zip(a.tolist(), b.tolist(), strict=True)]

@@ -77,7 +77,8 @@ class IdealPropulsion:
 
     def produce(self, force: Vector, torque: Vector, rotation: Vector) -> Thrust:
         """The commanded wrench itself (the world-frame arrays are returned as given)."""
-        return Thrust(force, torque, np.concatenate((rotation.T @ force, rotation.T @ torque)), saturated=False)
+        body = (rotation.T @ np.array((force, torque)).T).T.ravel()  # both turned in one product
+        return Thrust(force, torque, body, saturated=False)
 
 
 SATURATION_TOLERANCE = 1e-4
