@@ -22,7 +22,7 @@ from fsmcore.engine.interfaces import HandCommand, World
 from fsmcore.geometry import Vector
 from fsmcore.machine.events import EventEntry, EventLog, TimelineEntry
 
-Reading = Callable[[World, Robot, HandCommand], float | Vector]
+Reading = Callable[[World, Robot, HandCommand], float | Vector | list[float]]
 """What one column group holds at a tick: read from the world, the robot and the hand command."""
 
 HOLDER_CODES = {"none": 0, "robot": 1, "human": 2, "both": 3}
@@ -33,7 +33,7 @@ class ColumnGroup:
     """Adjacent columns of the series and the reading that fills them at every tick.
 
     Attributes:
-        names: the columns, in order; the reading has this many values (one value: a number).
+        names: the columns, in order; the reading has this many values, or one number for them all.
         read: called once per tick, after the robot's controller has run; must only read.
     """
 
@@ -54,10 +54,15 @@ def _impedance_error(world: World, robot: Robot, command: HandCommand) -> float 
     return impedance.error if impedance is not None else math.nan
 
 
+def _ee_velocity(world: World, robot: Robot, command: HandCommand) -> list[float]:
+    twist = robot.plant.ee_twist()
+    return [*twist.linear.tolist(), *twist.angular.tolist()]
+
+
 GROUPS: tuple[ColumnGroup, ...] = (
     _one("t", lambda world, robot, command: world.time),
     _axes("ic_error", "x y z roll pitch yaw", _impedance_error),
-    _axes("ee_velocity", "x y z wx wy wz", lambda world, robot, command: robot.plant.ee_twist().as_vector()),
+    _axes("ee_velocity", "x y z wx wy wz", _ee_velocity),
     _axes("wrench", "fx fy fz tx ty tz", lambda world, robot, command: robot.last_wrench),
     _axes("hand_force", "x y z", lambda world, robot, command: world.hand.force()),
     _one("gripper_aperture", lambda world, robot, command: world.gripper.aperture()),
@@ -89,22 +94,12 @@ COLUMNS: tuple[str, ...] = tuple(name for group in GROUPS for name in group.name
 """Columns of the time series, one row per control tick (the names of ``GROUPS``, in order)."""
 
 
-def _placements(groups: tuple[ColumnGroup, ...]) -> tuple[tuple[int | slice, Reading], ...]:
-    """Where in a row each group's reading goes: an index for one column, a slice for several."""
-    placed: list[tuple[int | slice, Reading]] = []
-    start = 0
-    for group in groups:
-        width = len(group.names)
-        placed.append((start if width == 1 else slice(start, start + width), group.read))
-        start += width
-    return tuple(placed)
-
-
-_PLACEMENTS = _placements(GROUPS)
-
-
 class Trace:
     """Timeline, events and time series of one episode.
+
+    Rows are kept as lists of floats while the episode runs and become one array when
+    the series is first read: writing a tick's values into a numpy row, group by group,
+    costs more than reading them.
 
     Args:
         log: the episode's event log; the trace reads its timeline and events.
@@ -115,6 +110,8 @@ class Trace:
         self.log = log
         self._rows = np.empty((max(expected_rows, 16), len(COLUMNS)))
         self._count = 0
+        self._pending: list[list[float]] = []
+        self._readings = tuple((group.read, len(group.names)) for group in GROUPS)
 
     @property
     def timeline(self) -> list[TimelineEntry]:
@@ -128,12 +125,32 @@ class Trace:
 
     def record(self, world: World, robot: Robot, command: HandCommand) -> None:
         """Append this tick's row, each group read as ``GROUPS`` says; called once per tick, only reads."""
-        if self._count == self._rows.shape[0]:
-            self._rows = np.concatenate((self._rows, np.empty_like(self._rows)))
-        row = self._rows[self._count]
-        for where, read in _PLACEMENTS:
-            row[where] = read(world, robot, command)
-        self._count += 1
+        row: list[float] = []
+        for read, width in self._readings:
+            value = read(world, robot, command)
+            if isinstance(value, np.ndarray):
+                row.extend(value.tolist())
+            elif isinstance(value, list):
+                row.extend(value)
+            elif width == 1:
+                row.append(value)
+            else:
+                row.extend([value] * width)  # one number fills the whole group
+        self._pending.append(row)
+
+    def _flush(self) -> None:
+        """Move the rows recorded since the series was last read into the array."""
+        pending = np.array(self._pending, dtype=float)
+        if pending.shape[1:] != (len(COLUMNS),):
+            raise ValueError(f"trace rows must have the {len(COLUMNS)} values of COLUMNS, got shape {pending.shape}")
+        needed = self._count + len(pending)
+        if needed > self._rows.shape[0]:
+            grown = np.empty((max(needed, 2 * self._rows.shape[0]), len(COLUMNS)))
+            grown[: self._count] = self._rows[: self._count]
+            self._rows = grown
+        self._rows[self._count : needed] = pending
+        self._count = needed
+        self._pending = []
 
     @classmethod
     def from_series(cls, log: EventLog, series: Vector) -> Trace:
@@ -146,6 +163,8 @@ class Trace:
     @property
     def series(self) -> Vector:
         """The recorded rows (a view, ticks x ``COLUMNS``)."""
+        if self._pending:
+            self._flush()
         return self._rows[: self._count]
 
     def column(self, name: str) -> Vector:
