@@ -124,8 +124,9 @@ class Grasps:
         events: list[LatchEvent] = []
         for grasper, latch in self.latches.items():
             was_engaged = latch.engaged
-            changes = latch.update(self.holds(grasper), squeezing[grasper], self.loads[grasper])
-            events.extend(LatchEvent(t, change, Holder(grasper), detail) for change, detail in changes)
+            changes = latch.update(self._holds[grasper], squeezing[grasper], self.loads[grasper])
+            if changes:
+                events.extend(LatchEvent(t, change, Holder(grasper), detail) for change, detail in changes)
             if latch.engaged and not was_engaged:
                 engage.append(grasper)
             elif was_engaged and not latch.engaged:

@@ -37,6 +37,7 @@ _EQUALITY_ROWS = {
     int(mujoco.mjtEq.mjEQ_JOINT): 1,
 }
 """Constraint rows each kind of active equality adds, at the start of MuJoCo's rows."""
+_BAD_ACCELERATION = int(mujoco.mjtWarning.mjWARN_BADQACC)
 
 
 def _site_pose(data: mujoco.MjData, site: int) -> Pose:
@@ -311,6 +312,10 @@ class MujocoWorld(EngineWorld):
         free = int(model.body_jntadr[self._object_body])
         self._object_dof = int(model.jnt_dofadr[free])
         self._pad_of_geom = {_name_id(model, mujoco.mjtObj.mjOBJ_GEOM, pad): pad for pad in names.PAD_GRASPER}
+        self._equality_rows = [_EQUALITY_ROWS.get(kind, 0) for kind in model.eq_type.tolist()]
+        """Constraint rows of each equality while active, in the model's order (unknown kinds 0: the check fails)."""
+        self._warnings = self.data.warning.number
+        """MuJoCo's warning counters: a view of the data, read at every step."""
         self._welds = {
             holder: _name_id(model, mujoco.mjtObj.mjOBJ_EQUALITY, name) for holder, name in mjcf.GRASP_WELDS.items()
         }
@@ -357,9 +362,9 @@ class MujocoWorld(EngineWorld):
         """
         data, weld = self.data, self._welds[grasper]
         row = 0
-        for index in range(weld):
-            if data.eq_active[index]:
-                row += _EQUALITY_ROWS[int(self.model.eq_type[index])]
+        for active, rows in zip(data.eq_active[:weld].tolist(), self._equality_rows, strict=False):
+            if active:
+                row += rows
         if data.efc_id[row] != weld or data.efc_type[row] != mujoco.mjtConstraint.mjCNSTR_EQUALITY:
             raise RuntimeError("MuJoCo's constraint rows are not in the documented order (equalities first)")
         return norm(data.efc_force[row : row + 3])
@@ -392,7 +397,7 @@ class MujocoWorld(EngineWorld):
 
     @override
     def _engine_warning(self) -> str | None:
-        if self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
+        if self._warnings[_BAD_ACCELERATION] > 0:
             return f"MuJoCo reported a bad acceleration at t={self.data.time:.3f} s and reset the state"
         return None
 
