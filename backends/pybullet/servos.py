@@ -57,12 +57,14 @@ class ServoBank:
     def compute(self) -> list[float]:
         """The force or torque of each servo for the next physics step, from the joints' state now."""
         states = pb.getJointStates(self._body.id, self._joints, physicsClientId=self._body.client)
-        forces = []
+        forces: list[float] = []
+        append = forces.append
+        # Runs for every physics step: plain comparisons clip where min() and max() would cost two calls.
         for (kp, kv, implicit), limit, target, state in zip(
             self._gains, self.limits, self.targets, states, strict=True
         ):
             force = (kp * (target - state[0]) - kv * state[1]) / implicit
-            forces.append(min(max(force, -limit), limit))
+            append(limit if force > limit else -limit if force < -limit else force)
         self.forces = forces
         return forces
 

@@ -57,7 +57,8 @@ class PybulletFreeFlyer(FreeFlyer):
         self._v_index = [body.movable.index(joint) + 6 for joint in self._arm]
         self._signal = 0.0
         self._disturbance: tuple[Vector, Vector] | None = None
-        self.wrench = (np.zeros(3), np.zeros(3))
+        self.wrench = ([0.0] * 3, [0.0] * 3)
+        """The thruster force and torque (world frame) applied before every physics step, as lists for PyBullet."""
         self._arm_torques = [0.0] * len(self._arm)
         self._arm_locked = False
         self.set_arm_locked(True)
@@ -186,7 +187,7 @@ class PybulletFreeFlyer(FreeFlyer):
 
     @override
     def apply_base_wrench(self, force: Vector, torque: Vector) -> None:
-        self.wrench = (np.array(force, dtype=float), np.array(torque, dtype=float))
+        self.wrench = (np.asarray(force, dtype=float).tolist(), np.asarray(torque, dtype=float).tolist())
 
     @override
     def apply_ee_disturbance(self, force: Vector, torque: Vector) -> None:
@@ -198,8 +199,8 @@ class PybulletFreeFlyer(FreeFlyer):
         body, client = self._body.id, self._client
         position, _ = pb.getBasePositionAndOrientation(body, physicsClientId=client)
         force, torque = self.wrench
-        pb.applyExternalForce(body, -1, force.tolist(), position, pb.WORLD_FRAME, physicsClientId=client)
-        pb.applyExternalTorque(body, -1, torque.tolist(), pb.WORLD_FRAME, physicsClientId=client)
+        pb.applyExternalForce(body, -1, force, position, pb.WORLD_FRAME, physicsClientId=client)
+        pb.applyExternalTorque(body, -1, torque, pb.WORLD_FRAME, physicsClientId=client)
         if not self._arm_locked:
             # Locked, the joints' motors hold them and absorb any torque; a joint has one control mode.
             pb.setJointMotorControlArray(
