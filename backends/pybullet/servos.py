@@ -57,14 +57,18 @@ class ServoBank:
     def compute(self) -> list[float]:
         """The force or torque of each servo for the next physics step, from the joints' state now."""
         states = pb.getJointStates(self._body.id, self._joints, physicsClientId=self._body.client)
-        forces: list[float] = []
-        append = forces.append
-        # Runs for every physics step: plain comparisons clip where min() and max() would cost two calls.
-        for (kp, kv, implicit), limit, target, state in zip(
-            self._gains, self.limits, self.targets, states, strict=True
-        ):
-            force = (kp * (target - state[0]) - kv * state[1]) / implicit
-            append(limit if force > limit else -limit if force < -limit else force)
+        # Runs for every physics step: one comprehension, and plain comparisons clip where min() and max() would
+        # cost two calls (the same values, NaN included).
+        forces = [
+            limit
+            if (force := (kp * (target - state[0]) - kv * state[1]) / implicit) > limit
+            else -limit
+            if force < -limit
+            else force
+            for (kp, kv, implicit), limit, target, state in zip(
+                self._gains, self.limits, self.targets, states, strict=True
+            )
+        ]
         self.forces = forces
         return forces
 
