@@ -83,7 +83,9 @@ class Grasps:
     def __init__(self, capacities: dict[str, float], pads: dict[str, str]) -> None:
         """Latches with each grasper's friction capacity; ``pads`` maps each pad's name to its grasper."""
         self.latches = {grasper: GraspLatch(capacities[grasper]) for grasper in GRASPERS}
-        self._pads_of = {grasper: tuple(pad for pad, owner in pads.items() if owner == grasper) for grasper in GRASPERS}
+        self._pads_of = {
+            grasper: frozenset(pad for pad, owner in pads.items() if owner == grasper) for grasper in GRASPERS
+        }
         self.loads = dict.fromkeys(GRASPERS, 0.0)
         self._holds = dict.fromkeys(GRASPERS, False)
         self._holder = Holder.NONE
@@ -95,7 +97,7 @@ class Grasps:
 
     def touching(self, pads: frozenset[str]) -> None:
         """Record the pads in contact with the object now."""
-        self._holds = {grasper: all(pad in pads for pad in self._pads_of[grasper]) for grasper in GRASPERS}
+        self._holds = {grasper: self._pads_of[grasper] <= pads for grasper in GRASPERS}
         robot, human = self._holds["robot"], self._holds["human"]
         if robot and human:
             self._holder = Holder.BOTH
