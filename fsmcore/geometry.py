@@ -11,6 +11,7 @@ third of the time of the same formula on numpy scalars.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -147,6 +148,24 @@ def cross(a: Vector, b: Vector) -> Vector:
     a0, a1, a2 = a.tolist()
     b0, b1, b2 = b.tolist()
     return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
+Rows = list[list[float]]
+"""A 3 x 3 matrix as nested lists of floats (``ndarray.tolist()``), for arithmetic at every tick."""
+
+
+def times(rows: Rows, vector: Sequence[float]) -> tuple[float, float, float]:
+    """``M v`` of a 3 x 3 matrix given by its rows, on floats: a few times faster than numpy's product."""
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = rows
+    x, y, z = vector
+    return m00 * x + m01 * y + m02 * z, m10 * x + m11 * y + m12 * z, m20 * x + m21 * y + m22 * z
+
+
+def transposed_times(rows: Rows, vector: Sequence[float]) -> tuple[float, float, float]:
+    """``M^T v`` of a 3 x 3 matrix given by its rows, on floats (a rotation's inverse, for a rotation)."""
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = rows
+    x, y, z = vector
+    return m00 * x + m10 * y + m20 * z, m01 * x + m11 * y + m21 * z, m02 * x + m12 * y + m22 * z
 
 
 @dataclass(frozen=True)

@@ -20,12 +20,13 @@ from fsmcore.geometry import (
     Pose,
     Twist,
     Vector,
-    cross,
     norm,
     normalize_quat,
     orientation_error,
     quat_from_axis_angle,
     quat_mul,
+    times,
+    transposed_times,
 )
 
 
@@ -152,38 +153,45 @@ class PoseTracker:
 
     def __init__(self, mass: float, body_inertia: Vector, gains: TrackingGains) -> None:
         self._mass = mass
-        self._body_inertia = body_inertia
         linear, angular = gains.linear_frequency, gains.angular_frequency
-        # Rows weigh [reference acceleration, error, rate error] of translation and of rotation.
-        self._gains = np.array([[1.0, linear**2, 2.0 * linear], [1.0, angular**2, 2.0 * angular]])[:, None, :]
+        self._gains = (linear**2, 2.0 * linear, angular**2, 2.0 * angular)
+        """Stiffness and damping of translation, then of rotation, that weigh the error and its rate."""
+        self._inertia_rows = np.asarray(body_inertia, dtype=float).tolist()
 
     def wrench(self, reference: Reference, pose: Pose, twist: Twist) -> tuple[Vector, Vector]:
         """Body force and world-frame torque that steer ``pose``/``twist`` onto ``reference``.
 
         Runs at every control tick on 3-vectors, where each numpy operation costs
-        about a microsecond: the errors are taken on floats and weighed in one
-        product (numpy's, whose fused multiply-adds floats could not repeat), and
-        the inertia turns both angular vectors at once.
+        about a microsecond, several times the arithmetic: it is done on floats.
         """
-        omega = twist.angular.tolist()
-        stacked = np.array(
-            (
+        kp, kd, kp_angular, kd_angular = self._gains
+        mass = self._mass
+        force = [
+            mass * (acceleration + kp * (target - position) + kd * (target_rate - rate))
+            for acceleration, target, position, target_rate, rate in zip(
                 reference.linear_acceleration.tolist(),
-                _difference(reference.pose.position, pose.position),
-                _difference(reference.twist.linear, twist.linear),
+                reference.pose.position.tolist(),
+                pose.position.tolist(),
+                reference.twist.linear.tolist(),
+                twist.linear.tolist(),
+                strict=True,
+            )
+        ]
+        omega = twist.angular.tolist()
+        alpha = [
+            acceleration + kp_angular * error + kd_angular * (target_rate - rate)
+            for acceleration, error, target_rate, rate in zip(
                 reference.angular_acceleration.tolist(),
                 orientation_error(reference.pose.quaternion, pose.quaternion).tolist(),
-                [target - rate for target, rate in zip(reference.twist.angular.tolist(), omega, strict=True)],
+                reference.twist.angular.tolist(),
+                omega,
+                strict=True,
             )
-        )
-        linear, angular = (self._gains @ stacked.reshape(2, 3, 3))[:, 0, :]
-        rotation = pose.rotation
-        # I_world [alpha, omega] = R I_body R^T [alpha, omega], both at once.
-        inertial = rotation @ (self._body_inertia @ (rotation.T @ np.array((angular, omega)).T))
-        torque = inertial[:, 0] + cross(twist.angular, inertial[:, 1])
-        return self._mass * linear, torque
-
-
-def _difference(a: Vector, b: Vector) -> list[float]:
-    """``a - b`` of two 3-vectors, on floats."""
-    return [x - y for x, y in zip(a.tolist(), b.tolist(), strict=True)]
+        ]
+        # I_world = R I_body R^T on both alpha and omega; the torque is I alpha + omega x (I omega).
+        rotation, inertia = pose.rotation.tolist(), self._inertia_rows
+        a0, a1, a2 = times(rotation, times(inertia, transposed_times(rotation, alpha)))
+        m0, m1, m2 = times(rotation, times(inertia, transposed_times(rotation, omega)))
+        w0, w1, w2 = omega
+        torque = [a0 + w1 * m2 - w2 * m1, a1 + w2 * m0 - w0 * m2, a2 + w0 * m1 - w1 * m0]
+        return np.array(force), np.array(torque)

@@ -26,7 +26,7 @@ import numpy as np
 
 from fsmcore.control.astrobee_pmc import PropulsionModules
 from fsmcore.control.bounded_least_squares import solve_box_quadratic
-from fsmcore.geometry import Vector
+from fsmcore.geometry import Vector, transposed_times
 
 
 @dataclass(frozen=True)
@@ -77,8 +77,9 @@ class IdealPropulsion:
 
     def produce(self, force: Vector, torque: Vector, rotation: Vector) -> Thrust:
         """The commanded wrench itself (the world-frame arrays are returned as given)."""
-        body = (rotation.T @ np.array((force, torque)).T).T.ravel()  # both turned in one product
-        return Thrust(force, torque, body, saturated=False)
+        rows = rotation.tolist()  # R^T on floats: two numpy products cost several times the arithmetic
+        body = [*transposed_times(rows, force.tolist()), *transposed_times(rows, torque.tolist())]
+        return Thrust(force, torque, np.array(body), saturated=False)
 
 
 SATURATION_TOLERANCE = 1e-4
