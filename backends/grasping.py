@@ -94,7 +94,7 @@ class Grasps:
         """
         self.latches = {grasper: GraspLatch(capacity) for grasper, capacity in capacities.items()}
         self._pads_of = {
-            grasper: tuple(pad for pad, owner in pads.items() if owner == grasper) for grasper in self.latches
+            grasper: frozenset(pad for pad, owner in pads.items() if owner == grasper) for grasper in self.latches
         }
         self.loads = dict.fromkeys(self.latches, 0.0)
         self._holds = dict.fromkeys(self.latches, False)
@@ -109,7 +109,7 @@ class Grasps:
 
     def touching(self, pads: frozenset[str]) -> None:
         """Record the pads in contact with the object now."""
-        self._holds = {grasper: all(pad in pads for pad in owned) for grasper, owned in self._pads_of.items()}
+        self._holds = {grasper: owned <= pads for grasper, owned in self._pads_of.items()}
         robot = any(holds for grasper, holds in self._holds.items() if grasper != "human")
         human = self._holds["human"]
         if robot and human:
@@ -143,9 +143,10 @@ class Grasps:
         events: list[LatchEvent] = []
         for grasper, latch in self.latches.items():
             was_engaged = latch.engaged
-            changes = latch.update(self.holds(grasper), squeezing[grasper], self.loads[grasper])
-            who = Holder.HUMAN if grasper == "human" else Holder.ROBOT
-            events.extend(LatchEvent(t, change, who, _named(grasper, detail)) for change, detail in changes)
+            changes = latch.update(self._holds[grasper], squeezing[grasper], self.loads[grasper])
+            if changes:
+                who = Holder.HUMAN if grasper == "human" else Holder.ROBOT
+                events.extend(LatchEvent(t, change, who, _named(grasper, detail)) for change, detail in changes)
             if latch.engaged and not was_engaged:
                 engage.append(grasper)
             elif was_engaged and not latch.engaged:

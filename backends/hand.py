@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from abc import abstractmethod
+from collections.abc import Iterable
 
 import numpy as np
 from typing_extensions import override
@@ -20,7 +21,7 @@ from typing_extensions import override
 from backends.model import hand_joint_targets
 from fsmcore.engine.interfaces import Hand, HandCommand
 from fsmcore.engine.scene import HandSpec
-from fsmcore.geometry import Pose, Vector
+from fsmcore.geometry import Pose
 
 HAND_REACH = 2.0
 """How far (m) from its rest position the hand's target may be: further than any arm reaches. A source
@@ -50,7 +51,7 @@ def reachable(target: Pose, rest: Pose, current: Pose) -> Pose:
     return Pose(position, quaternion)
 
 
-def slide_limits(demand: Vector, budget: float) -> list[float]:
+def slide_limits(demand: Iterable[float], budget: float) -> list[float]:
     """Per-slide force limits (N) whose root sum of squares is ``budget``, shared after ``demand``'s direction.
 
     Args:
@@ -58,7 +59,7 @@ def slide_limits(demand: Vector, budget: float) -> list[float]:
         budget: the most force (N) the hand may exert, on the magnitude.
     """
     floor = (_SHARE_FLOOR * budget) ** 2
-    squares = [float(value) ** 2 + floor for value in demand]
+    squares = [value * value + floor for value in demand]
     total = sum(squares)
     return [budget * math.sqrt(square / total) for square in squares]
 
@@ -85,8 +86,14 @@ class ServoHand(Hand):
             self._closure_command = min(max(float(command.closure), 0.0), 1.0)
         opening = (1.0 - self._closure_command) * spec.pad_travel
         budget = spec.max_force if command.force is None else min(command.force, spec.max_force)
-        demand = spec.position_gain * (target.position - current.position)
-        demand -= spec.position_damping * self.twist().linear
+        # On floats: three numpy operations on 3-vectors would cost more than the whole law.
+        gain, damping = spec.position_gain, spec.position_damping
+        demand = [
+            gain * (goal - position) - damping * speed
+            for goal, position, speed in zip(
+                target.position.tolist(), current.position.tolist(), self.twist().linear.tolist(), strict=True
+            )
+        ]
         self._set_targets([*hand_joint_targets(target, self._rest), opening, opening], slide_limits(demand, budget))
 
     def commanded_closure(self) -> float:

@@ -11,7 +11,9 @@ third of the time of the same formula on numpy scalars.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -63,7 +65,8 @@ def quat_mul(a: Vector, b: Vector) -> Vector:
 
 def quat_conj(quat: Vector) -> Vector:
     """Conjugate, the inverse of a unit quaternion."""
-    return np.array([quat[0], -quat[1], -quat[2], -quat[3]])
+    w, x, y, z = quat.tolist()
+    return np.array([w, -x, -y, -z])
 
 
 def quat_to_mat(quat: Vector) -> Vector:
@@ -147,6 +150,24 @@ def cross(a: Vector, b: Vector) -> Vector:
     return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
 
 
+Rows = list[list[float]]
+"""A 3 x 3 matrix as nested lists of floats (``ndarray.tolist()``), for arithmetic at every tick."""
+
+
+def times(rows: Rows, vector: Sequence[float]) -> tuple[float, float, float]:
+    """``M v`` of a 3 x 3 matrix given by its rows, on floats: a few times faster than numpy's product."""
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = rows
+    x, y, z = vector
+    return m00 * x + m01 * y + m02 * z, m10 * x + m11 * y + m12 * z, m20 * x + m21 * y + m22 * z
+
+
+def transposed_times(rows: Rows, vector: Sequence[float]) -> tuple[float, float, float]:
+    """``M^T v`` of a 3 x 3 matrix given by its rows, on floats (a rotation's inverse, for a rotation)."""
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = rows
+    x, y, z = vector
+    return m00 * x + m10 * y + m20 * z, m01 * x + m11 * y + m21 * z, m02 * x + m12 * y + m22 * z
+
+
 @dataclass(frozen=True)
 class Pose:
     """A position (m) and an orientation (unit quaternion, w first) in one frame."""
@@ -159,10 +180,12 @@ class Pose:
         """Build a pose from any sequences, validating sizes and finiteness."""
         return Pose(as_vector(position, 3, "position"), normalize_quat(as_vector(quaternion, 4, "quaternion")))
 
-    @property
+    @cached_property
     def rotation(self) -> Vector:
-        """The orientation as a 3x3 rotation matrix."""
-        return quat_to_mat(self.quaternion)
+        """The orientation as a 3x3 rotation matrix, read-only (computed once: a pose is read several times a tick)."""
+        matrix = quat_to_mat(self.quaternion)
+        matrix.flags.writeable = False
+        return matrix
 
     def compose(self, other: Pose) -> Pose:
         """``self * other``: ``other`` expressed in this pose's frame, mapped out of it."""

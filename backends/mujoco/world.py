@@ -296,8 +296,7 @@ class MujocoHand(ServoHand):
     @override
     def _set_targets(self, targets: list[float], slide_limits: list[float]) -> None:
         self._data.ctrl[self._actuators] = targets
-        limits = np.asarray(slide_limits)
-        self._model.actuator_forcerange[self._force] = np.column_stack((-limits, limits))
+        self._model.actuator_forcerange[self._force] = [[-limit, limit] for limit in slide_limits]
 
     @override
     def _pad_opening(self) -> float:
@@ -341,6 +340,10 @@ class MujocoWorld(EngineWorld):
         self._pad_of_geom = {
             _name_id(model, mujoco.mjtObj.mjOBJ_GEOM, pad): pad for pad in names.pad_graspers(self.spec)
         }
+        self._equality_rows = [_EQUALITY_ROWS.get(kind, 0) for kind in model.eq_type.tolist()]
+        """Constraint rows of each equality while active, in the model's order (unknown kinds 0: the check fails)."""
+        self._warnings = self.data.warning.number
+        """MuJoCo's warning counters: a view of the data, read at every step."""
         self._welds = {
             holder: _name_id(model, mujoco.mjtObj.mjOBJ_EQUALITY, mjcf.grasp_weld(holder))
             for holder in self.neutral.grasp_links
@@ -395,9 +398,9 @@ class MujocoWorld(EngineWorld):
         """
         data, weld = self.data, self._welds[grasper]
         row = 0
-        for index in range(weld):
-            if data.eq_active[index]:
-                row += _EQUALITY_ROWS[int(self.model.eq_type[index])]
+        for active, rows in zip(data.eq_active[:weld].tolist(), self._equality_rows, strict=False):
+            if active:
+                row += rows
         if data.efc_id[row] != weld or data.efc_type[row] != mujoco.mjtConstraint.mjCNSTR_EQUALITY:
             raise RuntimeError("MuJoCo's constraint rows are not in the documented order (equalities first)")
         return norm(data.efc_force[row : row + 3])
@@ -433,7 +436,7 @@ class MujocoWorld(EngineWorld):
     @override
     def _engine_warning(self) -> str | None:
         for warning, what in _UNSTABLE_WARNINGS:
-            if self.data.warning[warning].number > 0:
+            if self._warnings[int(warning)] > 0:
                 return f"MuJoCo reported {what} at t={self.data.time:.3f} s"
         return None
 

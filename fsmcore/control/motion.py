@@ -20,13 +20,13 @@ from fsmcore.geometry import (
     Pose,
     Twist,
     Vector,
-    cross,
     norm,
     normalize_quat,
     orientation_error,
     quat_from_axis_angle,
     quat_mul,
-    quat_to_mat,
+    times,
+    transposed_times,
 )
 
 
@@ -128,12 +128,15 @@ class StraightLine:
         """The reference at simulated time ``now``."""
         s, s_dot, s_ddot = self._profile.sample(now - self.start_time)
         turn = quat_from_axis_angle(self._axis, s * self._angle)
-        pose = Pose(self.start.position + s * self._delta, normalize_quat(quat_mul(turn, self.start.quaternion)))
+        # On floats, each array made once: the same products as on arrays, without numpy's cost per operation.
+        delta, rotation = self._delta.tolist(), self._rotation.tolist()
+        position = [start + s * step for start, step in zip(self.start.position.tolist(), delta, strict=True)]
+        pose = Pose(np.array(position), normalize_quat(quat_mul(turn, self.start.quaternion)))
         return Reference(
             pose,
-            Twist(s_dot * self._delta, s_dot * self._rotation),
-            s_ddot * self._delta,
-            s_ddot * self._rotation,
+            Twist(np.array([s_dot * step for step in delta]), np.array([s_dot * step for step in rotation])),
+            np.array([s_ddot * step for step in delta]),
+            np.array([s_ddot * step for step in rotation]),
         )
 
 
@@ -150,30 +153,45 @@ class PoseTracker:
 
     def __init__(self, mass: float, body_inertia: Vector, gains: TrackingGains) -> None:
         self._mass = mass
-        self._body_inertia = body_inertia
         linear, angular = gains.linear_frequency, gains.angular_frequency
-        # Rows weigh [reference acceleration, error, rate error] of translation and of rotation.
-        self._gains = np.array([[1.0, linear**2, 2.0 * linear], [1.0, angular**2, 2.0 * angular]])[:, None, :]
+        self._gains = (linear**2, 2.0 * linear, angular**2, 2.0 * angular)
+        """Stiffness and damping of translation, then of rotation, that weigh the error and its rate."""
+        self._inertia_rows = np.asarray(body_inertia, dtype=float).tolist()
 
     def wrench(self, reference: Reference, pose: Pose, twist: Twist) -> tuple[Vector, Vector]:
         """Body force and world-frame torque that steer ``pose``/``twist`` onto ``reference``.
 
         Runs at every control tick on 3-vectors, where each numpy operation costs
-        about a microsecond: the linear and angular terms are taken in one product.
+        about a microsecond, several times the arithmetic: it is done on floats.
         """
-        stacked = np.array(
-            (
-                reference.linear_acceleration,
-                reference.pose.position - pose.position,
-                reference.twist.linear - twist.linear,
-                reference.angular_acceleration,
-                orientation_error(reference.pose.quaternion, pose.quaternion),
-                reference.twist.angular - twist.angular,
+        kp, kd, kp_angular, kd_angular = self._gains
+        mass = self._mass
+        force = [
+            mass * (acceleration + kp * (target - position) + kd * (target_rate - rate))
+            for acceleration, target, position, target_rate, rate in zip(
+                reference.linear_acceleration.tolist(),
+                reference.pose.position.tolist(),
+                pose.position.tolist(),
+                reference.twist.linear.tolist(),
+                twist.linear.tolist(),
+                strict=True,
             )
-        )
-        linear, angular = (self._gains @ stacked.reshape(2, 3, 3))[:, 0, :]
-        rotation = quat_to_mat(pose.quaternion)
-        # I_world [alpha, omega] = R I_body R^T [alpha, omega], both at once.
-        inertial = rotation @ (self._body_inertia @ (rotation.T @ np.column_stack((angular, twist.angular))))
-        torque = inertial[:, 0] + cross(twist.angular, inertial[:, 1])
-        return self._mass * linear, torque
+        ]
+        omega = twist.angular.tolist()
+        alpha = [
+            acceleration + kp_angular * error + kd_angular * (target_rate - rate)
+            for acceleration, error, target_rate, rate in zip(
+                reference.angular_acceleration.tolist(),
+                orientation_error(reference.pose.quaternion, pose.quaternion).tolist(),
+                reference.twist.angular.tolist(),
+                omega,
+                strict=True,
+            )
+        ]
+        # I_world = R I_body R^T on both alpha and omega; the torque is I alpha + omega x (I omega).
+        rotation, inertia = pose.rotation.tolist(), self._inertia_rows
+        a0, a1, a2 = times(rotation, times(inertia, transposed_times(rotation, alpha)))
+        m0, m1, m2 = times(rotation, times(inertia, transposed_times(rotation, omega)))
+        w0, w1, w2 = omega
+        torque = [a0 + w1 * m2 - w2 * m1, a1 + w2 * m0 - w0 * m2, a2 + w0 * m1 - w1 * m0]
+        return np.array(force), np.array(torque)

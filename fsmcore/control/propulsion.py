@@ -26,7 +26,7 @@ import numpy as np
 
 from fsmcore.control.astrobee_pmc import PropulsionModules
 from fsmcore.control.bounded_least_squares import solve_box_quadratic
-from fsmcore.geometry import Vector
+from fsmcore.geometry import Vector, transposed_times
 
 
 @dataclass(frozen=True)
@@ -85,7 +85,9 @@ class IdealPropulsion:
 
     def produce(self, force: Vector, torque: Vector, rotation: Vector) -> Thrust:
         """The commanded wrench itself (the world-frame arrays are returned as given)."""
-        return Thrust(force, torque, np.concatenate((rotation.T @ force, rotation.T @ torque)), saturated=False)
+        rows = rotation.tolist()  # R^T on floats: two numpy products cost several times the arithmetic
+        body = [*transposed_times(rows, force.tolist()), *transposed_times(rows, torque.tolist())]
+        return Thrust(force, torque, np.array(body), saturated=False)
 
     def largest_scale(self, force: Vector, torque: Vector, rotation: Vector, up_to: float) -> float:
         """Unlimited thrust: any multiple of any wrench is produced, so ``up_to``."""
