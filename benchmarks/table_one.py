@@ -264,7 +264,10 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--workers", type=int, help="local Dask worker processes (default one per core)")
     parser.add_argument("--backend", default="mujoco", help="physics backend (default mujoco)")
     parser.add_argument(
-        "--tasks", type=lambda text: _names(text, tuple(TASKS), "task"), default=list(TASKS), help="comma-separated"
+        "--tasks",
+        type=lambda text: _names(text, tuple(TASKS), "task"),
+        default=list(PAPER),  # the paper's three tasks with a person, not robot-to-robot
+        help="comma-separated (default the paper's three)",
     )
     parser.add_argument(
         "--propulsions",
