@@ -20,14 +20,8 @@ from typing_extensions import override
 
 from backends.model import hand_joint_targets
 from fsmcore.engine.interfaces import Hand, HandCommand
-from fsmcore.engine.scene import HandSpec
+from fsmcore.engine.scene import HAND_REACH, HandSpec
 from fsmcore.geometry import Pose
-
-HAND_REACH = 2.0
-"""How far (m) from its rest position the hand's target may be: further than any arm reaches. A source
-that asks for more (a tracker's frame of 1e300 mm, a recording in the wrong unit) has its target clamped
-onto this sphere, so the servos never get set-points the engine refuses (MuJoCo zeroes every actuator
-for a control above 1e10)."""
 
 _SHARE_FLOOR = 1.0 / 3.0
 """Each slide's share of the budget is never below what this fraction of the budget, on every axis, would give:

@@ -18,6 +18,8 @@ import enum
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
+from typing_extensions import override
+
 from fsmcore.checks import require_positive_finite
 from fsmcore.engine.scene import SceneSpec
 from fsmcore.geometry import Pose, Twist, Vector
@@ -182,6 +184,41 @@ class Gripper(ABC):
     @abstractmethod
     def object_detected(self) -> bool:
         """The range sensor in the palm sees something between the fingers."""
+
+
+class GripperProxy(Gripper):
+    """A gripper that passes every call to ``inner``: the base of wrappers that change one reading.
+
+    Args:
+        inner: the gripper wrapped (the world's, or another wrapper).
+    """
+
+    def __init__(self, inner: Gripper) -> None:
+        self.inner = inner
+
+    @override
+    def open(self) -> None:
+        self.inner.open()
+
+    @override
+    def close(self) -> None:
+        self.inner.close()
+
+    @override
+    def commanded_closed(self) -> bool:
+        return self.inner.commanded_closed()
+
+    @override
+    def aperture(self) -> float:
+        return self.inner.aperture()
+
+    @override
+    def finger_speed(self) -> float:
+        return self.inner.finger_speed()
+
+    @override
+    def object_detected(self) -> bool:
+        return self.inner.object_detected()
 
 
 @dataclass(frozen=True)

@@ -301,6 +301,12 @@ HAND_REST = Pose.of((1.45, 0.0, -0.06), facing(np.pi))
 OBJECT_START = Pose.of((0.75, -0.25, 0.0))
 """Where the object floats by default when nobody holds it, within the robot's reach."""
 
+HAND_REACH = 1.5
+"""Farthest a hand target may be from the hand's rest pose (m), three times the way to the handover pose:
+no person reaches further. The episode refuses a source's target beyond it (``fsmcore.episode.safeguards``)
+and the backends clamp any target onto it, so the servos never get set-points an engine refuses (MuJoCo
+zeroes every actuator for a control above 1e10)."""
+
 
 @dataclass(frozen=True)
 class Layout:

@@ -20,12 +20,10 @@ import math
 import numpy as np
 from typing_extensions import override
 
-from fsmcore.engine.interfaces import Gripper, HandCommand
+from fsmcore.engine.interfaces import Gripper, GripperProxy, HandCommand
+from fsmcore.engine.scene import HAND_REACH
 from fsmcore.episode.hand_source import HandSource, SceneView
 from fsmcore.geometry import norm
-
-HAND_REACH = 1.5
-"""Farthest a hand target may be from the hand's rest pose (m): three times the way to the handover pose."""
 
 
 class CheckedHandSource(HandSource):
@@ -80,7 +78,7 @@ def _sane(command: HandCommand, view: SceneView) -> bool:
     )
 
 
-class CheckedGripper(Gripper):
+class CheckedGripper(GripperProxy):
     """``inner``, its non-finite aperture readings replaced by the last finite one.
 
     Args:
@@ -88,20 +86,8 @@ class CheckedGripper(Gripper):
     """
 
     def __init__(self, inner: Gripper) -> None:
-        self.inner = inner
+        super().__init__(inner)
         self._last: float | None = None
-
-    @override
-    def open(self) -> None:
-        self.inner.open()
-
-    @override
-    def close(self) -> None:
-        self.inner.close()
-
-    @override
-    def commanded_closed(self) -> bool:
-        return self.inner.commanded_closed()
 
     @override
     def aperture(self) -> float:
@@ -112,11 +98,3 @@ class CheckedGripper(Gripper):
         if self._last is None:
             return 0.0 if self.inner.commanded_closed() else 1.0
         return self._last
-
-    @override
-    def finger_speed(self) -> float:
-        return self.inner.finger_speed()
-
-    @override
-    def object_detected(self) -> bool:
-        return self.inner.object_detected()

@@ -22,7 +22,7 @@ import numpy as np
 from typing_extensions import override
 
 from fsmcore.control.propulsion import Propulsion
-from fsmcore.engine.interfaces import FreeFlyer, Gripper, HandCommand
+from fsmcore.engine.interfaces import FreeFlyer, Gripper, GripperProxy, HandCommand
 from fsmcore.engine.scene import SceneSpec
 from fsmcore.episode.hand_source import HandSource, SceneView
 from fsmcore.geometry import Pose, Twist, Vector
@@ -191,36 +191,12 @@ class PlantWrapper(FreeFlyer):
         return self.inner.signal_level()
 
 
-class GripperWrapper(Gripper):
+class GripperWrapper(GripperProxy):
     """A gripper that passes every call to ``inner``; a fault overrides the readings it corrupts."""
 
     def __init__(self, inner: Gripper, clock: Clock) -> None:
-        self.inner = inner
+        super().__init__(inner)
         self.clock = clock
-
-    @override
-    def open(self) -> None:
-        self.inner.open()
-
-    @override
-    def close(self) -> None:
-        self.inner.close()
-
-    @override
-    def commanded_closed(self) -> bool:
-        return self.inner.commanded_closed()
-
-    @override
-    def aperture(self) -> float:
-        return self.inner.aperture()
-
-    @override
-    def finger_speed(self) -> float:
-        return self.inner.finger_speed()
-
-    @override
-    def object_detected(self) -> bool:
-        return self.inner.object_detected()
 
 
 class PerTick(Generic[T]):

@@ -15,10 +15,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from backends.hand import HAND_REACH, reachable
+from backends.hand import reachable
 from fsmcore.engine.interfaces import HandCommand
 from fsmcore.engine.registry import make_world
-from fsmcore.engine.scene import SceneSpec
+from fsmcore.engine.scene import HAND_REACH, SceneSpec
 from fsmcore.geometry import Pose
 from tests.engines import BACKENDS
 

@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from fsmcore.engine.interfaces import HandCommand
+from fsmcore.engine.scene import HAND_REACH
 from fsmcore.episode.hand_source import HandSource, SceneView
-from fsmcore.episode.safeguards import HAND_REACH, CheckedGripper, CheckedHandSource
+from fsmcore.episode.safeguards import CheckedGripper, CheckedHandSource
 from fsmcore.geometry import Pose
 from tests.doubles import HANDOVER, ScriptedWorld
 
