@@ -56,18 +56,7 @@ def _in(start: float, end: float) -> Callable[[float], bool]:
     return lambda t: start <= t < end
 
 
-@fault(
-    "tracker-dropout",
-    "no frame arrives for a gap of DURATION s starting at a random time: the hand stays where it was",
-    KEEPS_OBJECT,
-    Param("duration", 1.0, 0.1, 5.0, "the gap, s"),
-    *WHEN,
-)
-def _dropout(values: Mapping[str, float], rng: np.random.Generator) -> Injection:
-    start, end = window(rng, values, values["duration"])
-    return WrapSource(lambda source: _Missing(source, _in(start, end)))
-
-
+# Decorators apply bottom up: dropout is registered first, as 'handover list faults' names it.
 @fault(
     "tracker-frozen",
     "the tracker repeats one frame for DURATION s from a random time (new timestamps, the same hand)",
@@ -75,7 +64,15 @@ def _dropout(values: Mapping[str, float], rng: np.random.Generator) -> Injection
     Param("duration", 2.0, 0.1, 20.0, "how long the frame repeats, s"),
     *WHEN,
 )
-def _frozen(values: Mapping[str, float], rng: np.random.Generator) -> Injection:
+@fault(
+    "tracker-dropout",
+    "no frame arrives for a gap of DURATION s starting at a random time: the hand stays where it was",
+    KEEPS_OBJECT,
+    Param("duration", 1.0, 0.1, 5.0, "the gap, s"),
+    *WHEN,
+)
+def _no_new_hand(values: Mapping[str, float], rng: np.random.Generator) -> Injection:
+    # A gap and a repeated frame are the same to the robot: no new hand for DURATION s, the hand holding still.
     start, end = window(rng, values, values["duration"])
     return WrapSource(lambda source: _Missing(source, _in(start, end)))
 
