@@ -31,16 +31,19 @@ a hand moving freely along one axis can still correct the others within the tick
 def reachable(target: Pose, rest: Pose, current: Pose) -> Pose:
     """``target`` within ``HAND_REACH`` of ``rest``; a non-finite position or orientation keeps ``current``'s."""
     position, quaternion = target.position, target.quaternion
-    if not np.all(np.isfinite(position)):
+    # The common case, a finite target within reach, is decided on floats: numpy costs more per call on 3-vectors.
+    coordinates = position.tolist()
+    if not all(math.isfinite(value) for value in coordinates):
         position = current.position
-    offset = position - rest.position
-    largest = float(np.max(np.abs(offset)))
+        coordinates = position.tolist()
+    largest = max(abs(value - origin) for value, origin in zip(coordinates, rest.position.tolist(), strict=True))
     if largest > HAND_REACH / 2.0:  # scaled first, so that the length of a 1e300 m offset does not overflow
-        direction = offset / largest
+        direction = (position - rest.position) / largest
         distance = largest * float(np.linalg.norm(direction))
         if distance > HAND_REACH:
             position = rest.position + direction * (HAND_REACH / float(np.linalg.norm(direction)))
-    if not np.all(np.isfinite(quaternion)) or not float(np.linalg.norm(quaternion)) > 1e-9:
+    rotation = quaternion.tolist()
+    if not all(math.isfinite(value) for value in rotation) or not math.sqrt(sum(v * v for v in rotation)) > 1e-9:
         quaternion = current.quaternion
     return Pose(position, quaternion)
 

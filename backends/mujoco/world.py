@@ -377,6 +377,7 @@ class MujocoWorld(EngineWorld):
         """Constraint rows of each equality while active, in the model's order (unknown kinds 0: the check fails)."""
         self._warnings = self.data.warning.number
         """MuJoCo's warning counters: a view of the data, read at every step."""
+        self._unstable_warnings = [int(warning) for warning, _ in _UNSTABLE_WARNINGS]
         self._welds = {
             holder: _name_id(model, mujoco.mjtObj.mjOBJ_EQUALITY, mjcf.grasp_weld(holder))
             for holder in self.neutral.grasp_links
@@ -468,6 +469,8 @@ class MujocoWorld(EngineWorld):
 
     @override
     def _engine_warning(self) -> str | None:
+        if not self._warnings[self._unstable_warnings].any():
+            return None  # one numpy read per tick instead of one per warning
         for warning, what in _UNSTABLE_WARNINGS:
             if self._warnings[int(warning)] > 0:
                 return f"MuJoCo reported {what} at t={self.data.time:.3f} s"

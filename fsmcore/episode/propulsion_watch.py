@@ -1,8 +1,8 @@
 """The robot's answer to propulsion that does not produce what it planned: a momentum-residual observer.
 
-At every control tick, while nothing but the robot acts on it, ``PropulsionWatch``
-compares the change of the robot's momentum over the tick with the wrench the
-robot believes its propulsion applied (``fsmcore.control.momentum``), and
+While nothing but the robot acts on it, ``PropulsionWatch`` compares the change
+of the robot's momentum over each ``INTERVAL`` with the impulse the robot
+believes its propulsion applied over it (``fsmcore.control.momentum``), and
 accounts for an object it carries alone by the object's declared mass. A
 residual averaged over ``SMOOTHING`` that stays above ``FORCE_LIMIT`` or
 ``TORQUE_LIMIT`` for ``PERSISTENCE`` seconds of simulated time is a propulsion
@@ -23,6 +23,7 @@ faulted runs are in ``docs/faults.md``.
 
 from __future__ import annotations
 
+import math
 from collections import deque
 
 import numpy as np
@@ -47,6 +48,14 @@ PERSISTENCE = 2.0
 CLEARANCE = 0.3
 """Nothing else (the hand, another robot's gripper, a free object) within this distance (m) of the robot."""
 
+INTERVAL = 0.06
+"""The momentum balance is taken over at least this long (s, simulated; 4 ticks at 62.5 Hz), not at every tick.
+
+The body's rows of the mass matrix and the bias forces change little over it, so the
+residual averaged over ``SMOOTHING`` is the same; reading them every tick cost a sixth
+of the whole tick's time.
+"""
+
 
 class PropulsionWatch:
     """Watches one robot's propulsion; ``check`` once per control tick, after the robot's controller ran.
@@ -58,8 +67,12 @@ class PropulsionWatch:
     name = "propulsion fault"
 
     def __init__(self) -> None:
-        self._last: tuple[float, Vector, Vector, Vector] | None = None
-        """Time, generalised velocity, object velocity and the wrench believed applied since the last judged tick."""
+        self._start: tuple[float, Vector, Vector] | None = None
+        """Time, generalised velocity and object velocity at the start of the interval being watched."""
+        self._believed = np.zeros(6)
+        """The sum of the wrenches believed applied at each tick of the interval so far."""
+        self._ticks = 0
+        """Ticks of the interval so far, whose wrenches ``_believed`` holds."""
         self._window: deque[tuple[float, Vector]] = deque()
         self._since: float | None = None
         self._started = 0.0
@@ -67,7 +80,7 @@ class PropulsionWatch:
         self._sum = np.zeros(6)
         """The sum of the window's residuals (kept, not summed again at every tick)."""
         self.residual = np.zeros(6)
-        """The averaged residual (force, torque; world) at the last judged tick (zero before any)."""
+        """The averaged residual (force, torque; world) at the last judged interval (zero before any)."""
 
     def check(self, episode: Episode) -> str | None:
         """The fault's description once the residual has stayed above a limit for ``PERSISTENCE`` s, else None.
@@ -75,24 +88,33 @@ class PropulsionWatch:
         Called by the runner once per tick, after the monitors; the runner records the abort.
         """
         robot, world, now = episode.robot, episode.world, episode.now
-        plant = robot.plant
         carried = _carried(episode)
         if carried is None:
             self._restart()
             return None
-        velocity, object_velocity = plant.generalized_velocity(), world.object_twist().linear
-        last, self._last = self._last, (now, velocity, object_velocity, robot.last_thrust.believed)
-        if last is None or now <= last[0]:
-            return None
-        then, before, object_before, applied = last
-        dt = now - then
-        residual = unexplained_wrench(plant, before, dt, applied)
-        if carried:
-            # The object, held alone, is pushed along by the gripper: its reaction is no fault.
-            push = world.spec.object.mass * (object_velocity - object_before) / dt
-            residual[:3] += push
-            residual[3:] += cross(world.object_pose().position - plant.base_pose().position, push)
-        return self._judge(now, residual)
+        start = self._start
+        found = None
+        if start is None or now - start[0] >= INTERVAL:
+            plant = robot.plant
+            velocity, object_velocity = plant.generalized_velocity(), world.object_twist().linear
+            if start is not None:
+                then, before, object_before = start
+                dt = now - then
+                residual = unexplained_wrench(plant, before, dt, self._believed / self._ticks)
+                if carried:
+                    # The object, held alone, is pushed along by the gripper: its reaction is no fault.
+                    push = world.spec.object.mass * (object_velocity - object_before) / dt
+                    residual[:3] += push
+                    residual[3:] += cross(world.object_pose().position - plant.base_pose().position, push)
+                found = self._judge(now, residual)
+            self._start = (now, velocity, object_velocity)
+            self._believed = np.zeros(6)
+            self._ticks = 0
+        elif now <= start[0]:
+            return None  # the same instant again: nothing has moved
+        self._believed += robot.last_thrust.believed  # applied from now until the next tick
+        self._ticks += 1
+        return found
 
     def _judge(self, now: float, residual: Vector) -> str | None:
         window = self._window
@@ -117,7 +139,7 @@ class PropulsionWatch:
         return f"{force:.2f} N unexplained force and {torque:.3f} N m torque for {lasted:.1f} s"
 
     def _restart(self) -> None:
-        self._last = None
+        self._start = None
         self._window.clear()
         self._sum = np.zeros(6)
         self._since = None
@@ -129,14 +151,15 @@ def _carried(episode: Episode) -> bool | None:
     if robot.impedance_active:
         return None
     plant = robot.plant
-    near = (plant.ee_pose().position, plant.base_pose().position)
+    # On floats: a dozen numpy norms of 3-vectors cost more than the whole judgement.
+    near = (plant.ee_pose().position.tolist(), plant.base_pose().position.tolist())
     others = [world.hand.pose().position, *(other.ee_pose().position for other in _other_robots(episode))]
-    if any(norm(other - point) < CLEARANCE for other in others for point in near):
+    if any(math.dist(other.tolist(), point) < CLEARANCE for other in others for point in near):
         return None
     if world.holding() == {episode.name or "robot"}:
         return True
-    free = world.object_pose().position
-    if any(norm(free - point) < CLEARANCE for point in near):
+    free = world.object_pose().position.tolist()
+    if any(math.dist(free, point) < CLEARANCE for point in near):
         return None
     return False
 

@@ -23,7 +23,6 @@ from typing_extensions import override
 from fsmcore.engine.interfaces import Gripper, GripperProxy, HandCommand
 from fsmcore.engine.scene import HAND_REACH
 from fsmcore.episode.hand_source import HandSource, SceneView
-from fsmcore.geometry import norm
 
 
 class CheckedHandSource(HandSource):
@@ -66,13 +65,15 @@ class CheckedHandSource(HandSource):
 
 def _sane(command: HandCommand, view: SceneView) -> bool:
     pose = command.pose
-    offset = pose.position - view.rest_pose.position
-    # Each coordinate first: the length of an absurd offset (1e300 m) would overflow.
-    within = bool(np.all(np.abs(offset) <= HAND_REACH)) and norm(offset) <= HAND_REACH
+    # On floats: numpy's cost per call on 3- and 4-vectors is several times the arithmetic.
+    offset = [a - b for a, b in zip(pose.position.tolist(), view.rest_pose.position.tolist(), strict=True)]
+    quaternion = pose.quaternion.tolist()
+    # Each coordinate first (a NaN fails it too): the length of an absurd offset (1e300 m) would overflow.
     return (
-        within
-        and bool(np.isfinite(pose.quaternion).all())
-        and float(pose.quaternion @ pose.quaternion) > 0.5
+        all(abs(value) <= HAND_REACH for value in offset)
+        and math.sqrt(sum(value * value for value in offset)) <= HAND_REACH
+        and all(math.isfinite(value) for value in quaternion)
+        and sum(value * value for value in quaternion) > 0.5
         and math.isfinite(command.closure)
         and 0.0 <= command.closure <= 1.0
     )

@@ -10,7 +10,7 @@ import pytest
 from fsmcore.control.momentum import unexplained_wrench
 from fsmcore.control.robot import Robot
 from fsmcore.engine.interfaces import HandCommand
-from fsmcore.episode.propulsion_watch import FORCE_LIMIT, PERSISTENCE, SMOOTHING, PropulsionWatch
+from fsmcore.episode.propulsion_watch import FORCE_LIMIT, INTERVAL, PERSISTENCE, SMOOTHING, PropulsionWatch
 from fsmcore.machine.context import Episode, Thresholds
 from tests.doubles import STIFF, ScriptedWorld
 
@@ -49,8 +49,9 @@ def test_a_held_stray_force_is_reported_after_the_persistence() -> None:
     found, at, _ = watched(ScriptedWorld(), lambda t: (0.0, 2.0 * FORCE_LIMIT, 0.0), 10.0)
     assert found is not None
     assert found.startswith(f"{2.0 * FORCE_LIMIT:.2f} N unexplained force")
-    # The average needs a whole window, then the residual must persist.
-    assert SMOOTHING + PERSISTENCE <= at <= SMOOTHING + PERSISTENCE + 0.1
+    # The first balance ends an interval in, the average needs a whole window, then the residual must persist;
+    # both waits end on an interval's end (INTERVAL rounded up to whole ticks, so 1.5 intervals at most each).
+    assert SMOOTHING + PERSISTENCE <= at <= SMOOTHING + PERSISTENCE + 4 * INTERVAL
 
 
 @pytest.mark.parametrize("force", [0.0, 0.5 * FORCE_LIMIT])
