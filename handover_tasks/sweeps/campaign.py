@@ -20,13 +20,14 @@ per fault, are read from the dataset's rows:
 from __future__ import annotations
 
 import json
-import os
 from collections import Counter
 from collections.abc import Mapping, Sequence
+from functools import partial
 from pathlib import Path
 from typing import get_args
 
 from fsmcore.episode.monitors import HandForceLimit, Invariant
+from handover_tasks.outputs import write_whole
 
 NO_FAULT = "none"
 """The fault column's label of episodes without a fault (the campaign's baseline)."""
@@ -117,13 +118,19 @@ def read_runs(out: Path) -> list[dict[str, float]]:
 
 
 def write(out: Path, content: Mapping[str, object]) -> list[Path]:
-    """Write ``campaign.json`` and ``report.md`` into ``out``, each written whole then renamed into place."""
+    """Write ``campaign.json`` and ``report.md`` into ``out``, each whole (``outputs.write_whole``).
+
+    A write that fails (a full disk) is one line, and leaves no earlier ``campaign.json`` that
+    would pass for this tally: its record of earlier invocations (``runs``) goes with it, so the
+    next invocation's rate counts from there; the dataset keeps every episode.
+
+    Raises:
+        OutputError: a file could not be written.
+    """
     paths = []
     for name, text in ((CAMPAIGN_JSON, json.dumps(content, indent=2) + "\n"), (REPORT_MD, format_report(content))):
         path = out / name
-        scratch = out / f".{name}.writing"
-        scratch.write_text(text, encoding="utf-8")
-        os.replace(scratch, path)
+        write_whole(f"the campaign's {name}", path, partial(Path.write_text, data=text, encoding="utf-8"))
         paths.append(path)
     return paths
 

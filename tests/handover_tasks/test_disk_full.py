@@ -97,3 +97,25 @@ def test_a_full_disk_while_the_impedance_report_is_written_is_one_line_and_no_fi
     assert code == 2
     _one_line(capsys, "--out")
     assert not any(path.name.startswith("validation.json") for path in tmp_path.iterdir())
+
+
+def test_a_full_disk_while_the_campaign_tally_is_written_is_one_error_and_leaves_no_stale_tally(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    from handover_tasks.outputs import OutputError
+    from handover_tasks.sweeps import campaign
+
+    earlier = tmp_path / campaign.CAMPAIGN_JSON
+    earlier.write_text('{"episodes": 1, "runs": []}\n', encoding="utf-8")
+    write_text = Path.write_text
+
+    def full(self: Path, data: str, **options: Any) -> int:
+        write_text(self, data[:10], **options)
+        raise FULL
+
+    monkeypatch.setattr(Path, "write_text", full)
+    with pytest.raises(OutputError) as raised:
+        campaign.write(tmp_path, campaign.summarise([], []))
+    message = str(raised.value)
+    assert "\n" not in message and campaign.CAMPAIGN_JSON in message and "No space left on device" in message
+    assert list(tmp_path.iterdir()) == []  # neither the earlier tally nor a cut-short one
