@@ -10,8 +10,10 @@ in robot-to-human); a failed grasp check is retried ``grasp_retries`` times,
 then the robot retracts; the flashlight goes off when the gripper re-opens
 after a failed grasp, so that signalling again is visible to the person; a move
 that has not arrived after ``move_timeout`` seconds (a person holding on to the
-object can keep the robot from its goal) ends the episode as ``aborted``, and so
-does robot-to-human's grasp of the floating object closing on nothing.
+object can keep the robot from its goal) ends the episode as ``aborted``; when
+robot-to-human's grasp of the floating object closes on nothing, the robot fetches
+it again ``grasp_retries`` times, following it as it drifts, unless it moves too
+fast to follow or has left the workspace (then aborted).
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ from dataclasses import dataclass, replace
 
 from fsmcore.checks import require_positive_finite
 from fsmcore.errors import ConfigError
-from fsmcore.machine.declaration import Exit, Phase, Retry, SequenceSpec, State, Timeout, call
+from fsmcore.machine.declaration import Call, Exit, Phase, Retry, SequenceSpec, State, Timeout, call
 from fsmcore.machine.events import Event
 
 
@@ -53,7 +55,8 @@ class SequenceOptions:
         wait_timeout: seconds the robot waits for the person before retracting.
         move_timeout: seconds a move may take before the robot gives up and stops (aborted): a person
             holding on to the object it carries can keep it from ever arriving.
-        grasp_retries: failed grasp checks retried before the robot gives up.
+        grasp_retries: failed grasp checks, and missed fetches of the floating object, each retried this many
+            times before the robot gives up.
         retreat: how far (m) the robot backs away from the handover location.
         release_rule: when the giving robot lets go of the object (see ``ReleaseRule``).
         perching_arm: the robot carries Astrobee's arm, which is deployed at the start of the approach
@@ -140,6 +143,44 @@ def _to_handover(options: SequenceOptions) -> State:
     )
 
 
+def _following(name: str, actions: tuple[Call, ...], then: Exit, description: str, options: SequenceOptions) -> State:
+    """A state of the fetch again: it gives up (aborted) once the object is out of reach, or after ``move_timeout``."""
+    lost = Exit(call("object_out_of_reach"), "aborted", emit=(Event.OBJECT_OUT_OF_REACH,))
+    return State(name, actions, (lost, then), Timeout(options.move_timeout, "aborted"), description)
+
+
+def _refetching(options: SequenceOptions) -> tuple[State, ...]:
+    """After a missed grasp: back off to the pre-grasp pose on the drifting object, open, close in on it.
+
+    Every move follows the object as it drifts (``follow_object``): the robot matches its motion
+    instead of flying to where it was, so the gripper does not shove it; the gripper opens only
+    at the pre-grasp standoff, clear of the object.
+    """
+    return (
+        _following(
+            "back_off",
+            (call("follow_object", target="pregrasp"),),
+            Exit(call("arrived"), "reopen_gripper"),
+            "back off to the pre-grasp pose, following the object",
+            options,
+        ),
+        _following(
+            "reopen_gripper",
+            (call("open_gripper"),),
+            Exit(call("gripper_open"), "close_in"),
+            "open the gripper, still following the object",
+            options,
+        ),
+        _following(
+            "close_in",
+            (call("follow_object", target="object"),),
+            Exit(call("arrived"), "grasp_object"),
+            "close in on the object as it drifts",
+            options,
+        ),
+    )
+
+
 def robot_to_human_phases(
     options: SequenceOptions, *, fetch: bool = True, then: str = "done", to_robot: bool = False
 ) -> tuple[Phase, ...]:
@@ -158,10 +199,18 @@ def robot_to_human_phases(
             (call("close_gripper"),),
             (
                 Exit(call("grasp_held"), "move_to_handover"),
-                Exit(call("closed_empty"), "aborted", emit=(Event.GRASP_MISSED,)),
+                # A missed grasp (a bump knocked the object, it drifts): fetch it again, following it as it moves.
+                Exit(
+                    call("missed_within_reach"),
+                    "back_off",
+                    emit=(Event.GRASP_MISSED,),
+                    retry=Retry("fetch", options.grasp_retries, "aborted"),
+                ),
+                Exit(call("closed_empty"), "aborted", emit=(Event.GRASP_MISSED, Event.OBJECT_OUT_OF_REACH)),
             ),
             description="grasp the object",
         ),
+        *_refetching(options),
     )
     steps = (*(fetching if fetch else ()), _to_handover(options))
     approach = Phase("approach", (*(_deploying(steps[0].name, options) if fetch else ()), *steps), "approach")

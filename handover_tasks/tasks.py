@@ -48,6 +48,7 @@ def targets(handover: Pose, retreat: float, standoff: float | None = None) -> Ma
     meeting = (handover,) if standoff is None else (handover.compose(Pose.of((-standoff, 0.0, 0.0))), handover)
     return {
         "object": _object_waypoints,
+        "pregrasp": lambda episode: _object_waypoints(episode)[:1],
         "handover": lambda _episode: meeting,
         "retreat": lambda _episode: (back,),
     }

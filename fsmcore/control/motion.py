@@ -3,15 +3,19 @@
 A move goes through one or more poses of the body. Each leg is a straight line
 with a trapezoidal speed profile (a triangle when the leg is short), limited in
 linear and angular speed and acceleration; translation and rotation share one
-timing so that both arrive together. The tracker turns the reference into a
-body wrench with a feed-forward on the reference acceleration and a
+timing so that both arrive together. A move may be given in a frame that moves
+(a drifting object's, ``FrameReading``): its legs are straight lines in that
+frame, and ``carried`` adds the frame's motion to their reference, so the robot
+matches the frame's velocity as it closes in. The tracker turns the reference
+into a body wrench with a feed-forward on the reference acceleration and a
 critically damped correction.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -46,6 +50,21 @@ class MotionLimits:
     def __post_init__(self) -> None:
         for name in ("speed", "acceleration", "angular_speed", "angular_acceleration"):
             require_positive_finite(getattr(self, name), f"MotionLimits.{name}")
+
+    def following(self, drift: float, spin: float) -> MotionLimits | None:
+        """The limits of a move relative to a frame drifting at ``drift`` m/s and turning at ``spin`` rad/s.
+
+        What the frame's own motion leaves of the speed limits, so that the move seen from the
+        world keeps within these; None when the frame moves faster than ``FOLLOW_SHARE`` of a
+        limit, too fast for the robot to close in on it.
+        """
+        if drift > FOLLOW_SHARE * self.speed or spin > FOLLOW_SHARE * self.angular_speed:
+            return None
+        return replace(self, speed=self.speed - drift, angular_speed=self.angular_speed - spin)
+
+
+FOLLOW_SHARE = 0.5
+"""A moving frame the robot follows may take at most this share of each speed limit; the rest closes in."""
 
 
 def _profile_duration(distance: float, speed: float, acceleration: float) -> float:
@@ -96,6 +115,27 @@ class Reference:
     twist: Twist
     linear_acceleration: Vector
     angular_acceleration: Vector
+
+
+FrameReading = Callable[[], tuple[Pose, Twist]]
+"""The current pose of a frame that moves and its twist (world frame; the linear velocity of its origin)."""
+
+
+def carried(reference: Reference, frame: Pose, motion: Twist) -> Reference:
+    """``reference``, given in ``frame``, seen from the world while the frame moves with ``motion``.
+
+    The frame's acceleration is taken as zero (a free-floating object between contacts), and so
+    are the centripetal and Coriolis terms of its turn (the robot follows only slow turns).
+    """
+    rotation = frame.rotation
+    arm = rotation @ reference.pose.position
+    linear = motion.linear + np.cross(motion.angular, arm) + rotation @ reference.twist.linear
+    return Reference(
+        frame.compose(reference.pose),
+        Twist(linear, motion.angular + rotation @ reference.twist.angular),
+        rotation @ reference.linear_acceleration,
+        rotation @ reference.angular_acceleration,
+    )
 
 
 class StraightLine:

@@ -16,13 +16,22 @@ from __future__ import annotations
 
 import enum
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from fsmcore.control.arm import Admittance, ArmGoal
 from fsmcore.control.impedance import ImpedanceController, ImpedanceGains, ImpedanceState, WholeBody
-from fsmcore.control.motion import MotionLimits, PoseTracker, Reference, StraightLine, TrackingGains
+from fsmcore.control.motion import (
+    FOLLOW_SHARE,
+    FrameReading,
+    MotionLimits,
+    PoseTracker,
+    Reference,
+    StraightLine,
+    TrackingGains,
+    carried,
+)
 from fsmcore.control.propulsion import IdealPropulsion, Propulsion, Thrust
 from fsmcore.control.thrust_share import shared_scale
 from fsmcore.engine.interfaces import FreeFlyer
@@ -78,6 +87,8 @@ class Robot:
         self.mode = RobotMode.HOLD
         self._legs: list[StraightLine] = []
         self._hold = plant.base_pose()
+        self._frame: FrameReading | None = None
+        """The moving frame the legs and the hold are given in (``follow_ee_through``); None: the world."""
         self._impedance: ImpedanceController | None = None
         self.last_wrench = np.zeros(6)
         """The wrench the controller commanded at the last ``tick`` (force, torque; world frame)."""
@@ -98,18 +109,56 @@ class Robot:
 
     def move_ee_through(self, waypoints: Sequence[Pose], now: float) -> None:
         """Fly the end-effector through ``waypoints`` in order, stopping at each."""
+        self._plan(waypoints, now, self.plant.base_pose(), self.limits, None)
+
+    def follow_ee_through(self, waypoints: Sequence[Pose], frame: FrameReading, now: float) -> None:
+        """Fly the end-effector through ``waypoints`` given in a moving ``frame``, stopping at each in that frame.
+
+        ``frame`` is read at every ``tick``: the legs are straight lines in it, carried by its motion
+        (``fsmcore.control.motion.carried``), so the robot matches the frame's velocity while it closes
+        in, and then holds the last waypoint as the frame moves on. The legs keep to what the frame's
+        motion at the start leaves of the flight limits (``MotionLimits.following``); a frame faster
+        than that gets what ``FOLLOW_SHARE`` keeps of them (whoever follows it should have checked
+        ``can_follow``).
+        """
+        pose, motion = frame()
+        drift, spin = self._frame_motion(pose, motion)
+        slowest = replace(
+            self.limits,
+            speed=(1.0 - FOLLOW_SHARE) * self.limits.speed,
+            angular_speed=(1.0 - FOLLOW_SHARE) * self.limits.angular_speed,
+        )
+        limits = self.limits.following(drift, spin) or slowest
+        self._plan(waypoints, now, pose.inverse().compose(self.plant.base_pose()), limits, frame)
+
+    def can_follow(self, frame: FrameReading) -> bool:
+        """The frame moves slowly enough for the robot to close in on it within its flight limits."""
+        pose, motion = frame()
+        return self.limits.following(*self._frame_motion(pose, motion)) is not None
+
+    def _frame_motion(self, pose: Pose, motion: Twist) -> tuple[float, float]:
+        """How fast a frame at ``pose`` moving with ``motion`` carries the body along (m/s), and turns (rad/s)."""
+        arm = self.plant.base_pose().position - pose.position
+        return float(np.linalg.norm(motion.linear + np.cross(motion.angular, arm))), float(
+            np.linalg.norm(motion.angular)
+        )
+
+    def _plan(
+        self, waypoints: Sequence[Pose], now: float, start: Pose, limits: MotionLimits, frame: FrameReading | None
+    ) -> None:
+        """Legs from the body's ``start`` through the body poses of ``waypoints``, in ``frame`` (None: the world)."""
         if not waypoints:
             raise ConfigError("a move needs at least one waypoint")
         self._end_impedance()
-        start = self.plant.base_pose()
         self._legs = []
         leg_start = now
         for waypoint in waypoints:
             goal = self._base_pose_for_ee(waypoint)
-            leg = StraightLine(start, goal, self.limits, leg_start)
+            leg = StraightLine(start, goal, limits, leg_start)
             self._legs.append(leg)
             start, leg_start = goal, leg.end_time
         self._hold = self._legs[-1].goal
+        self._frame = frame
         self.mode = RobotMode.MOVE
 
     def _end_impedance(self) -> None:
@@ -127,6 +176,7 @@ class Robot:
         self._end_impedance()
         self._legs = []
         self._hold = self.plant.base_pose()
+        self._frame = None
         self.mode = RobotMode.HOLD
 
     def impedance_on(
@@ -142,6 +192,7 @@ class Robot:
             self._stop_arm()
         self._end_impedance()
         self._legs = []
+        self._frame = None
         target = setpoint or self.plant.ee_pose()
         if whole_body is not None:
             speed = whole_body.servo_speed
@@ -213,11 +264,17 @@ class Robot:
         self.plant.set_signal(float(as_vector([level], 1, "signal level")[0]))
 
     def arrived(self, now: float) -> bool:
-        """The last move's reference has ended and the body has settled on its goal."""
+        """The last move's reference has ended and the body has settled on its goal.
+
+        In a moving frame (``follow_ee_through``), on its goal there and at rest relative to it.
+        """
         if self.mode is not RobotMode.MOVE or now < self._legs[-1].end_time:
             return False
         pose, twist = self.plant.base_pose(), self.plant.base_twist()
         goal = self._legs[-1].goal
+        if self._frame is not None:
+            held = carried(Reference(goal, Twist(), np.zeros(3), np.zeros(3)), *self._frame())
+            goal, twist = held.pose, Twist(twist.linear - held.twist.linear, twist.angular - held.twist.angular)
         return (
             pose.distance_to(goal) <= self.arrival.position
             and twist.speed <= self.arrival.speed
@@ -225,6 +282,11 @@ class Robot:
         )
 
     def _reference(self, now: float) -> Reference:
+        reference = self._planned(now)
+        return reference if self._frame is None else carried(reference, *self._frame())
+
+    def _planned(self, now: float) -> Reference:
+        """The reference of the legs or the hold, in the frame they are given in."""
         for leg in self._legs:
             if now < leg.end_time:
                 return leg.reference(now)

@@ -27,6 +27,8 @@ class Event(enum.StrEnum):
     GRASP_FAILED = "grasp_failed"
     GRASP_MISSED = "grasp_missed"
     """The approach's grasp of the object closed on nothing (not the transfer's grasp check)."""
+    OBJECT_OUT_OF_REACH = "object_out_of_reach"
+    """The floating object moves too fast for the robot to fetch it again, or has left its workspace."""
     RETRY = "retry"
     RETRY_LIMIT = "retry_limit"
     TIMEOUT = "timeout"

@@ -14,6 +14,7 @@ import math
 import numpy as np
 
 from fsmcore.control.impedance import operational_inertia
+from fsmcore.control.motion import FrameReading
 from fsmcore.engine.scene import PerchingArm
 from fsmcore.errors import ConfigError
 from fsmcore.machine.catalog import Catalog
@@ -55,6 +56,28 @@ def move_to(episode: Episode, target: str) -> None:
     """Fly the end-effector to a named target of the task."""
     episode.robot.move_ee_through(episode.waypoints(target), episode.now)
     episode.emit(Event.MOVE, target)
+
+
+def _object_frame(episode: Episode) -> FrameReading:
+    """The floating object's pose and twist, read from the world whenever called."""
+    world = episode.world
+    return lambda: (world.object_pose(), world.object_twist())
+
+
+@CATALOG.action(moves_robot=True, target_params=("target",))
+def follow_object(episode: Episode, target: str) -> None:
+    """Fly the end-effector to a named target carried by the floating object as it drifts and turns.
+
+    The target's waypoints are read in the object's frame when the state is entered; the robot
+    then follows that frame with the object's pose and velocity at every tick, matching the
+    object's motion as it closes in, and holds the last waypoint on the object
+    (``Robot.follow_ee_through``).
+    """
+    frame = _object_frame(episode)
+    pose = episode.world.object_pose().inverse()
+    waypoints = [pose.compose(waypoint) for waypoint in episode.waypoints(target)]
+    episode.robot.follow_ee_through(waypoints, frame, episode.now)
+    episode.emit(Event.MOVE, f"{target} on the object")
 
 
 @CATALOG.action(moves_robot=True)
@@ -184,6 +207,24 @@ def grasp_held(episode: Episode) -> bool:
 def closed_empty(episode: Episode) -> bool:
     """The closing fingers have stopped at or below beta: they closed on nothing."""
     return _gripper_settled(episode) and episode.gripper.aperture() <= episode.thresholds.beta
+
+
+@CATALOG.guard(bounds={"radius": (0.0, math.inf)})
+def object_out_of_reach(episode: Episode, radius: float = 2.0) -> bool:
+    """The floating object is beyond a fetch: it drifts or turns too fast to close in on, or has left the workspace.
+
+    Too fast: faster than the robot can follow within its flight limits (``Robot.can_follow``:
+    more than ``fsmcore.control.motion.FOLLOW_SHARE`` of its speed or turn-rate limit). The workspace: within ``radius``
+    m of the scene's origin, where the robot starts.
+    """
+    far = float(np.linalg.norm(episode.world.object_pose().position)) > radius
+    return far or not episode.robot.can_follow(_object_frame(episode))
+
+
+@CATALOG.guard(bounds={"radius": (0.0, math.inf)})
+def missed_within_reach(episode: Episode, radius: float = 2.0) -> bool:
+    """The fingers closed on nothing (``closed_empty``) and the object is within reach (``object_out_of_reach``)."""
+    return closed_empty(episode) and not object_out_of_reach(episode, radius)
 
 
 @CATALOG.guard(needs_ic=True)
