@@ -25,7 +25,7 @@ from handover_tasks.sequences import SequenceOptions
 from handover_tasks.tasks import HANDOVER_POSE, TASKS, targets
 
 TARGET_NAMES = frozenset(targets(HANDOVER_POSE, SequenceOptions().retreat))
-"""The targets every task provides to ``move_to``."""
+"""The targets every task provides to ``move_to`` and ``follow_object``."""
 
 
 @dataclass(frozen=True)

@@ -143,10 +143,12 @@ def _to_handover(options: SequenceOptions) -> State:
     )
 
 
-def _following(name: str, actions: tuple[Call, ...], then: Exit, description: str, options: SequenceOptions) -> State:
+def _following(
+    name: str, actions: tuple[Call, ...], then: tuple[Exit, ...], description: str, options: SequenceOptions
+) -> State:
     """A state of the fetch again: it gives up (aborted) once the object is out of reach, or after ``move_timeout``."""
     lost = Exit(call("object_out_of_reach"), "aborted", emit=(Event.OBJECT_OUT_OF_REACH,))
-    return State(name, actions, (lost, then), Timeout(options.move_timeout, "aborted"), description)
+    return State(name, actions, (lost, *then), Timeout(options.move_timeout, "aborted"), description)
 
 
 def _refetching(options: SequenceOptions) -> tuple[State, ...]:
@@ -160,21 +162,22 @@ def _refetching(options: SequenceOptions) -> tuple[State, ...]:
         _following(
             "back_off",
             (call("follow_object", target="pregrasp"),),
-            Exit(call("arrived"), "reopen_gripper"),
+            # The gripper opens only on nothing; an object that slipped between the fingers is handed over.
+            (Exit(call("arrived_holding"), "move_to_handover"), Exit(call("arrived_empty"), "reopen_gripper")),
             "back off to the pre-grasp pose, following the object",
             options,
         ),
         _following(
             "reopen_gripper",
             (call("open_gripper"),),
-            Exit(call("gripper_open"), "close_in"),
+            (Exit(call("gripper_open"), "close_in"),),
             "open the gripper, still following the object",
             options,
         ),
         _following(
             "close_in",
             (call("follow_object", target="object"),),
-            Exit(call("arrived"), "grasp_object"),
+            (Exit(call("arrived"), "grasp_object"),),
             "close in on the object as it drifts",
             options,
         ),

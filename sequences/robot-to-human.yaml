@@ -24,9 +24,43 @@ phases:
         actions: [close_gripper]
         exits:
           - {guard: grasp_held, target: move_to_handover}
+          - guard: missed_within_reach
+            target: back_off
+            emit: [grasp_missed]
+            retry: {counter: fetch, limit: 3, exhausted: aborted}
           - guard: closed_empty
             target: aborted
-            emit: [grasp_missed]
+            emit: [grasp_missed, object_out_of_reach]
+      - state: back_off
+        description: back off to the pre-grasp pose, following the object
+        actions:
+          - follow_object: {target: pregrasp}
+        exits:
+          - guard: object_out_of_reach
+            target: aborted
+            emit: [object_out_of_reach]
+          - {guard: arrived_holding, target: move_to_handover}
+          - {guard: arrived_empty, target: reopen_gripper}
+        timeout: {seconds: 60.0, target: aborted}
+      - state: reopen_gripper
+        description: open the gripper, still following the object
+        actions: [open_gripper]
+        exits:
+          - guard: object_out_of_reach
+            target: aborted
+            emit: [object_out_of_reach]
+          - {guard: gripper_open, target: close_in}
+        timeout: {seconds: 60.0, target: aborted}
+      - state: close_in
+        description: close in on the object as it drifts
+        actions:
+          - follow_object: {target: object}
+        exits:
+          - guard: object_out_of_reach
+            target: aborted
+            emit: [object_out_of_reach]
+          - {guard: arrived, target: grasp_object}
+        timeout: {seconds: 60.0, target: aborted}
       - state: move_to_handover
         description: move to the handover location
         actions:

@@ -32,6 +32,7 @@ HANDOVER = Pose.of((0.95, 0.0, 0.0))
 
 TARGETS: Mapping[str, Target] = {
     "object": lambda episode: (episode.world.object_pose(),),
+    "pregrasp": lambda episode: (episode.world.object_pose().compose(Pose.of((-0.08, 0.0, 0.0))),),
     "handover": lambda _episode: (HANDOVER,),
     "retreat": lambda _episode: (HANDOVER.compose(Pose.of((-0.4, 0.0, 0.0))),),
 }

@@ -309,6 +309,17 @@ def object_placed(episode: Episode) -> bool:
 
 
 @CATALOG.guard()
+def arrived_empty(episode: Episode) -> bool:
+    """The robot has arrived with the gripper closed on nothing: the aperture at or below beta."""
+    gripper = episode.gripper
+    return (
+        episode.robot.arrived(episode.now)
+        and gripper.commanded_closed()
+        and gripper.aperture() <= episode.thresholds.beta
+    )
+
+
+@CATALOG.guard()
 def arrived_holding(episode: Episode) -> bool:
     """The robot has arrived with the gripper closed on something wider than beta."""
     gripper = episode.gripper

@@ -38,7 +38,9 @@ class _Bumped(PlantWrapper):
     "the person bumps the gripper once at a random time: a push of a random strength between LOW and HIGH N,"
     " in a random direction, for DURATION s",
     "the robot is pushed off and its controller brings it back; it keeps a gripped object (the pull rule releases"
-    " only on a pull lasting its dwell); the speed rule may release on a bump while the person holds it too",
+    " only on a pull lasting its dwell); the speed rule may release on a bump while the person holds it too;"
+    " a floating object knocked off the closing gripper is fetched again, the robot following it as it drifts,"
+    " or, drifting or tumbling faster than the robot may follow, left (aborted: object_out_of_reach)",
     Param("low", 5.0, 0.0, 100.0, "weakest push, N"),
     Param("high", 30.0, 0.0, 100.0, "strongest push, N"),
     Param("duration", 0.1, 0.02, 1.0, "how long the push lasts, s"),

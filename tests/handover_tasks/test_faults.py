@@ -173,3 +173,24 @@ def test_a_pull_hidden_by_a_negative_bias_fools_the_pull_rule_only(rule: Release
     assert ("transfer.release" in [entry.path for entry in result.trace.timeline]) is success
     if not success:  # the gripper stayed shut: the person tears the object out, or the wait times out
         assert result.cause.value in {"forced_extraction", "timeout"}, result.reason
+
+
+def test_an_object_knocked_off_the_closing_gripper_is_fetched_again_following_it_and_handed_over() -> None:
+    """Person 1's bump (seeded) lands as the robot closes on the floating object: it backs off, opens, closes in."""
+    result = run_handover(HandoverRun(participant="person", seed=1, faults=(parse_fault("bump"),)))
+    paths = [entry.path for entry in result.trace.timeline]
+    assert result.success, result.reason
+    assert result.retries == 1
+    missed = paths.index("approach.grasp_object")
+    refetch = ["approach.back_off", "approach.reopen_gripper", "approach.close_in", "approach.grasp_object"]
+    assert paths[missed + 1 : missed + 5] == refetch, paths
+    assert "object_out_of_reach" not in [entry.event for entry in result.trace.events]
+
+
+def test_an_object_knocked_away_faster_than_the_robot_may_fly_is_not_chased() -> None:
+    """Person 8's bump sends the object off at about 0.7 m/s: the robot aborts where it missed, and says why."""
+    result = run_handover(HandoverRun(participant="person", seed=8, faults=(parse_fault("bump"),)))
+    paths = [entry.path for entry in result.trace.timeline]
+    assert result.cause.value == "aborted"
+    assert paths[-2:] == ["approach.grasp_object", "aborted"], paths
+    assert result.reason.endswith("on object_out_of_reach"), result.reason

@@ -266,7 +266,7 @@ def test_a_png_needs_a_file(capsys: pytest.CaptureFixture[str]) -> None:
 def test_check_says_which_files_are_valid(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     good = str(SHIPPED / "robot-to-human.yaml")
     assert main(["check", good]) == 0
-    assert capsys.readouterr().out == f"{good}: sequence 'robot-to-human' is valid (10 states, task robot-to-human)\n"
+    assert capsys.readouterr().out == f"{good}: sequence 'robot-to-human' is valid (13 states, task robot-to-human)\n"
     bad = tmp_path / "bad.yaml"
     bad.write_text("sequence: x\n")
     assert main(["check", good, str(bad)]) == 2
@@ -292,8 +292,9 @@ def test_a_file_missing_its_terminals_lists_every_other_problem_too(tmp_path: Pa
     assert any("unknown guard 'arived' (did you mean 'arrived'?)" in problem for problem in problems)
     assert any("flies to unknown target 'nowhere'" in problem for problem in problems)
     unknown_terminals = [problem for problem in problems if "leads to unknown state 'aborted'" in problem]
-    assert len(unknown_terminals) == 4  # the three moves' timeouts and the missed grasp
-    assert len(problems) == 8
+    # The three moves' timeouts, the missed grasp's two ways out, and the refetch's three states' two each.
+    assert len(unknown_terminals) == 11
+    assert len(problems) == 16  # with the two mistyped guards (move_to_object's and close_in's)
 
 
 def test_export_prints_a_task_as_a_file(capsys: pytest.CaptureFixture[str]) -> None:
