@@ -73,10 +73,9 @@ def follow_object(episode: Episode, target: str) -> None:
     object's motion as it closes in, and holds the last waypoint on the object
     (``Robot.follow_ee_through``).
     """
-    frame = _object_frame(episode)
-    pose = episode.world.object_pose().inverse()
-    waypoints = [pose.compose(waypoint) for waypoint in episode.waypoints(target)]
-    episode.robot.follow_ee_through(waypoints, frame, episode.now)
+    into_object = episode.world.object_pose().inverse()
+    waypoints = [into_object.compose(waypoint) for waypoint in episode.waypoints(target)]
+    episode.robot.follow_ee_through(waypoints, _object_frame(episode), episode.now)
     episode.emit(Event.MOVE, f"{target} on the object")
 
 
@@ -214,8 +213,8 @@ def object_out_of_reach(episode: Episode, radius: float = 2.0) -> bool:
     """The floating object is beyond a fetch: it drifts or turns too fast to close in on, or has left the workspace.
 
     Too fast: faster than the robot can follow within its flight limits (``Robot.can_follow``:
-    more than ``fsmcore.control.motion.FOLLOW_SHARE`` of its speed or turn-rate limit). The workspace: within ``radius``
-    m of the scene's origin, where the robot starts.
+    more than ``fsmcore.control.motion.FOLLOW_SHARE`` of its speed or turn-rate limit). The
+    workspace: within ``radius`` m of the scene's origin, where the robot starts.
     """
     far = float(np.linalg.norm(episode.world.object_pose().position)) > radius
     return far or not episode.robot.can_follow(_object_frame(episode))
