@@ -14,6 +14,7 @@ import math
 import numpy as np
 
 from fsmcore.control.impedance import operational_inertia
+from fsmcore.control.motion import FrameReading
 from fsmcore.engine.scene import PerchingArm
 from fsmcore.errors import ConfigError
 from fsmcore.machine.catalog import Catalog
@@ -55,6 +56,27 @@ def move_to(episode: Episode, target: str) -> None:
     """Fly the end-effector to a named target of the task."""
     episode.robot.move_ee_through(episode.waypoints(target), episode.now)
     episode.emit(Event.MOVE, target)
+
+
+def _object_frame(episode: Episode) -> FrameReading:
+    """The floating object's pose and twist, read from the world whenever called."""
+    world = episode.world
+    return lambda: (world.object_pose(), world.object_twist())
+
+
+@CATALOG.action(moves_robot=True, target_params=("target",))
+def follow_object(episode: Episode, target: str) -> None:
+    """Fly the end-effector to a named target carried by the floating object as it drifts and turns.
+
+    The target's waypoints are read in the object's frame when the state is entered; the robot
+    then follows that frame with the object's pose and velocity at every tick, matching the
+    object's motion as it closes in, and holds the last waypoint on the object
+    (``Robot.follow_ee_through``).
+    """
+    into_object = episode.world.object_pose().inverse()
+    waypoints = [into_object.compose(waypoint) for waypoint in episode.waypoints(target)]
+    episode.robot.follow_ee_through(waypoints, _object_frame(episode), episode.now)
+    episode.emit(Event.MOVE, f"{target} on the object")
 
 
 @CATALOG.action(moves_robot=True)
@@ -186,6 +208,24 @@ def closed_empty(episode: Episode) -> bool:
     return _gripper_settled(episode) and episode.gripper.aperture() <= episode.thresholds.beta
 
 
+@CATALOG.guard(bounds={"radius": (0.0, math.inf)})
+def object_out_of_reach(episode: Episode, radius: float = 2.0) -> bool:
+    """The floating object is beyond a fetch: it drifts or turns too fast to close in on, or has left the workspace.
+
+    Too fast: faster than the robot can follow within its flight limits (``Robot.can_follow``:
+    more than ``fsmcore.control.motion.FOLLOW_SHARE`` of its speed or turn-rate limit). The
+    workspace: within ``radius`` m of the scene's origin, where the robot starts.
+    """
+    far = float(np.linalg.norm(episode.world.object_pose().position)) > radius
+    return far or not episode.robot.can_follow(_object_frame(episode))
+
+
+@CATALOG.guard(bounds={"radius": (0.0, math.inf)})
+def missed_within_reach(episode: Episode, radius: float = 2.0) -> bool:
+    """The fingers closed on nothing (``closed_empty``) and the object is within reach (``object_out_of_reach``)."""
+    return closed_empty(episode) and not object_out_of_reach(episode, radius)
+
+
 @CATALOG.guard(needs_ic=True)
 def grasp_ok(episode: Episode) -> bool:
     """The grasp check passes: aperture above beta."""
@@ -265,6 +305,17 @@ def object_placed(episode: Episode) -> bool:
     """The palm sensor has seen the object between the fingers for the placement dwell."""
     seen = episode.held_for("object_detected", episode.gripper.object_detected())
     return seen >= episode.thresholds.placed_dwell
+
+
+@CATALOG.guard()
+def arrived_empty(episode: Episode) -> bool:
+    """The robot has arrived with the gripper closed on nothing: the aperture at or below beta."""
+    gripper = episode.gripper
+    return (
+        episode.robot.arrived(episode.now)
+        and gripper.commanded_closed()
+        and gripper.aperture() <= episode.thresholds.beta
+    )
 
 
 @CATALOG.guard()
