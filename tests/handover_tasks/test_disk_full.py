@@ -117,5 +117,7 @@ def test_a_full_disk_while_the_campaign_tally_is_written_is_one_error_and_leaves
     with pytest.raises(OutputError) as raised:
         campaign.write(tmp_path, campaign.summarise([], []))
     message = str(raised.value)
-    assert "\n" not in message and campaign.CAMPAIGN_JSON in message and "No space left on device" in message
+    assert "\n" not in message
+    assert campaign.CAMPAIGN_JSON in message
+    assert "No space left on device" in message
     assert list(tmp_path.iterdir()) == []  # neither the earlier tally nor a cut-short one
