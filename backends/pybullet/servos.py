@@ -25,8 +25,6 @@ class ServoBank:
     """Force-limited spring-damper servos on some joints of one body.
 
     Attributes:
-        targets: each joint's set-point, changed by the owner between steps.
-        limits: each servo's force or torque limit, the model's unless the owner changes it between steps.
         forces: the force or torque each servo applied in the last step.
     """
 
@@ -37,7 +35,7 @@ class ServoBank:
         inertia: Sequence[float],
         timestep: float,
     ) -> None:
-        """Servos on ``body``'s joints.
+        """Servos on ``body``'s joints, each at the set-point 0 and with the model's force limit.
 
         Args:
             body: the multibody.
@@ -45,38 +43,52 @@ class ServoBank:
             inertia: each joint's inertia, the diagonal of the mass matrix.
             timestep: the physics step (s).
         """
-        self._body = body
+        self._id, self._client = body.id, body.client
         self._joints = [body.joints[servo.joint] for servo in servos]
         self._gains = [
             (servo.kp, servo.kv, 1.0 + servo.kv * timestep / mass) for servo, mass in zip(servos, inertia, strict=True)
         ]
-        self.limits = [servo.limit for servo in servos]
+        self._limits = [servo.limit for servo in servos]
         self.targets = [0.0] * len(servos)
+        """Each joint's set-point (read only: ``command`` changes it)."""
+        self._law = self._laws()
         self.forces = [0.0] * len(servos)
 
-    def compute(self) -> list[float]:
-        """The force or torque of each servo for the next physics step, from the joints' state now."""
-        states = pb.getJointStates(self._body.id, self._joints, physicsClientId=self._body.client)
-        # Runs for every physics step: one comprehension, and plain comparisons clip where min() and max() would
-        # cost two calls (the same values, NaN included).
-        forces = [
+    def _laws(self) -> list[tuple[float, float, float, float, float]]:
+        """Each servo's ``(kp, kv, implicit, limit, target)``: what ``apply`` reads, in one tuple per joint."""
+        return [
+            (kp, kv, implicit, limit, target)
+            for (kp, kv, implicit), limit, target in zip(self._gains, self._limits, self.targets, strict=True)
+        ]
+
+    def command(self, targets: Sequence[float], limits: Sequence[float] = ()) -> None:
+        """Hold the joints at ``targets`` from the next step on, the first servos limited to ``limits``.
+
+        Runs between steps; the servos after the first ``len(limits)`` keep their limits.
+        """
+        self.targets = list(targets)
+        self._limits[: len(limits)] = limits
+        self._law = self._laws()
+
+    def apply(self) -> None:
+        """Compute, from the joints' state now, and set the torques of the next physics step.
+
+        Runs before every physics step: the client is passed by position and the servo law is one
+        comprehension over prepared tuples (plain comparisons clip where min() and max() would cost two
+        calls; the same values, NaN included), since every call and lookup here is paid 16 times a tick.
+        """
+        body, joints, client = self._id, self._joints, self._client
+        self.forces = forces = [
             limit
-            if (force := (kp * (target - state[0]) - kv * state[1]) / implicit) > limit
+            if (force := (kp * (target - position) - kv * velocity) / implicit) > limit
             else -limit
             if force < -limit
             else force
-            for (kp, kv, implicit), limit, target, state in zip(
-                self._gains, self.limits, self.targets, states, strict=True
+            for (kp, kv, implicit, limit, target), (position, velocity, _, _) in zip(
+                self._law, pb.getJointStates(body, joints, client), strict=True
             )
         ]
-        self.forces = forces
-        return forces
-
-    def apply(self) -> None:
-        """Compute and set the torques of the next physics step."""
-        pb.setJointMotorControlArray(
-            self._body.id, self._joints, pb.TORQUE_CONTROL, forces=self.compute(), physicsClientId=self._body.client
-        )
+        pb.setJointMotorControlArray(body, joints, pb.TORQUE_CONTROL, forces=forces, physicsClientId=client)
 
 
 class FingerBank(ServoBank):
@@ -93,4 +105,6 @@ class FingerBank(ServoBank):
         step = self._speed * seconds
         current = self.targets[0] - step if self.closing else self.targets[0] + step
         setpoint = min(max(current, 0.0), self._travel)
-        self.targets = [setpoint] * len(self.targets)
+        # Most steps the set-point rests at an end of its travel: the servos' law then stays as it is.
+        if setpoint != self.targets[0]:
+            self.command([setpoint] * len(self.targets))

@@ -210,12 +210,17 @@ class PybulletFreeFlyer(FreeFlyer):
         self._disturbance = wrench if np.any(wrench[0]) or np.any(wrench[1]) else None
 
     def apply_forces(self) -> None:
-        """Apply the thruster wrench and any disturbance for the next physics step."""
+        """Apply the thruster wrench and any disturbance for the next physics step.
+
+        Runs before every physics step, so the client is passed by position (PyBullet parses that faster).
+        The force acts at the base's centre of mass read now: Bullet takes its lever from that very point,
+        exactly zero.
+        """
         body, client = self._body.id, self._client
-        position, _ = pb.getBasePositionAndOrientation(body, physicsClientId=client)
+        position, _ = pb.getBasePositionAndOrientation(body, client)
         force, torque = self.wrench
-        pb.applyExternalForce(body, -1, force, position, pb.WORLD_FRAME, physicsClientId=client)
-        pb.applyExternalTorque(body, -1, torque, pb.WORLD_FRAME, physicsClientId=client)
+        pb.applyExternalForce(body, -1, force, position, pb.WORLD_FRAME, client)
+        pb.applyExternalTorque(body, -1, torque, pb.WORLD_FRAME, client)
         if not (self._arm_locked or self._arm_driven):
             # Locked or driven, the joints' motors hold them and absorb any torque; a joint has one control mode.
             pb.setJointMotorControlArray(
@@ -352,8 +357,7 @@ class PybulletHand(ServoHand):
 
     @override
     def _set_targets(self, targets: list[float], slide_limits: list[float]) -> None:
-        self.servos.targets = targets
-        self.servos.limits[: len(slide_limits)] = slide_limits
+        self.servos.command(targets, slide_limits)
 
     @override
     def _pad_opening(self) -> float:
@@ -491,18 +495,26 @@ class PybulletWorld(EngineWorld):
     def _advance(self, steps: int) -> None:
         """Apply the drives, servos and forces again before each step: Bullet clears them after one."""
         client, dt = self.client, self.spec.timestep
+        # The bound methods, looked up once per tick rather than once per physics step.
         fingers, servos = self.gripper.drives, self.hand.servos
-        partners = [(gripper.drives, robot) for gripper, robot in self._crew]
+        move_fingers, drive_fingers, drive_hand, push_robot = (
+            fingers.advance,
+            fingers.apply,
+            servos.apply,
+            self.robot.apply_forces,
+        )
+        partners = [(gripper.drives.advance, gripper.drives.apply, robot.apply_forces) for gripper, robot in self._crew]
+        step = pb.stepSimulation
         for _ in range(steps):
-            fingers.advance(dt)
-            fingers.apply()
-            servos.apply()
-            self.robot.apply_forces()
-            for partner_fingers, partner_robot in partners:
-                partner_fingers.advance(dt)
-                partner_fingers.apply()
-                partner_robot.apply_forces()
-            pb.stepSimulation(physicsClientId=client)
+            move_fingers(dt)
+            drive_fingers()
+            drive_hand()
+            push_robot()
+            for move_partner, drive_partner, push_partner in partners:
+                move_partner(dt)
+                drive_partner()
+                push_partner()
+            step(client)
         self._time += steps * dt
 
     @override
