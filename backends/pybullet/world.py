@@ -62,6 +62,10 @@ class PybulletFreeFlyer(FreeFlyer):
         self._ee_offset = np.array(world.neutral.site(names.GRIPPER, names.EE_SITE))
         self._arm = [body.joints[start + name] for name in names.ARM_JOINTS]
         self._v_index = [body.movable.index(joint) + 6 for joint in self._arm]
+        self._arm_selection = np.zeros((6 + len(body.movable), 6 + len(self._arm)))
+        """``_selection``'s arm columns, which never change (its body block is filled in every tick)."""
+        for column, index in enumerate(self._v_index):
+            self._arm_selection[index, 6 + column] = 1.0
         self._signal = 0.0
         self._disturbance: tuple[Vector, Vector] | None = None
         self.wrench = ([0.0] * 3, [0.0] * 3)
@@ -79,7 +83,8 @@ class PybulletFreeFlyer(FreeFlyer):
         return self._body
 
     def _rotation(self) -> Vector:
-        return self._readings.array("base_rotation", lambda: quat_to_mat(self.base_pose().quaternion))
+        # The pose's own cached matrix: whoever else reads the base's rotation this tick shares it.
+        return self.base_pose().rotation
 
     @override
     def base_pose(self) -> Pose:
@@ -118,8 +123,10 @@ class PybulletFreeFlyer(FreeFlyer):
         """Positions and velocities of every movable joint (arm and fingers), in PyBullet's order."""
 
         def read() -> tuple[tuple[float, ...], tuple[float, ...]]:
-            states = self._body.joint_states(self._body.movable)
-            return tuple(position for position, _ in states), tuple(velocity for _, velocity in states)
+            positions, velocities, _, _ = zip(
+                *pb.getJointStates(self._body.id, self._body.movable, physicsClientId=self._client), strict=True
+            )
+            return positions, velocities
 
         return self._readings.get_or("joints", read)
 
@@ -139,10 +146,8 @@ class PybulletFreeFlyer(FreeFlyer):
         """``P`` with PyBullet's generalised velocity ``= P v`` (``v``: body and arm; the fingers' columns are 0)."""
 
         def build() -> Vector:
-            selection = np.zeros((6 + len(self._body.movable), 6 + len(self._arm)))
+            selection = self._arm_selection.copy()
             selection[:6, :6] = self._body_map()
-            for column, index in enumerate(self._v_index):
-                selection[index, 6 + column] = 1.0
             return selection
 
         return self._readings.array("selection", build)
@@ -299,19 +304,19 @@ class PybulletGripper(Gripper):
 
     Args:
         world: the world being built.
-        robot: the free flyer the gripper is on.
-        name: that robot's name, ``robot`` or a partner's.
+        robot: the free flyer the gripper is on (its readings are the gripper's).
     """
 
-    def __init__(self, world: PybulletWorld, robot: PybulletFreeFlyer, name: str = "robot") -> None:
-        self._body = robot.body
-        drives = [drive for drive in world.neutral.fingers if drive.joint in self._body.joints]
-        self._joints = [self._body.joints[drive.joint] for drive in drives]
-        self.drives = FingerBank(self._body, drives, self._body.joint_inertia(self._joints), world.spec.timestep)
+    def __init__(self, world: PybulletWorld, robot: PybulletFreeFlyer) -> None:
+        body = robot.body
+        drives = [drive for drive in world.neutral.fingers if drive.joint in body.joints]
+        joints = [body.joints[drive.joint] for drive in drives]
+        self._in_movable = [body.movable.index(joint) for joint in joints]
+        """Where each finger is in the robot's movable joints, whose states the robot reads once a tick."""
+        self.drives = FingerBank(body, drives, body.joint_inertia(joints), world.spec.timestep)
         self._travel = drives[0].travel
         self._world = world
         self._robot = robot
-        self._readings = world.readings.scoped(names.prefix(name))
 
     @override
     def open(self) -> None:
@@ -325,17 +330,19 @@ class PybulletGripper(Gripper):
     def commanded_closed(self) -> bool:
         return self.drives.closing
 
-    def _finger_states(self) -> list[tuple[float, float]]:
-        return self._readings.get_or("finger_states", lambda: self._body.joint_states(self._joints))
+    def _finger_states(self) -> tuple[list[float], list[float]]:
+        """The fingers' positions and velocities, picked from the robot's reading of all its joints (one query)."""
+        positions, velocities = self._robot.movable_joint_states()
+        return [positions[index] for index in self._in_movable], [velocities[index] for index in self._in_movable]
 
     @override
     def aperture(self) -> float:
-        (left, _), (right, _) = self._finger_states()
+        left, right = self._finger_states()[0]
         return min(max(0.5 * (left + right) / self._travel, 0.0), 1.0)
 
     @override
     def finger_speed(self) -> float:
-        return max(abs(velocity) for _, velocity in self._finger_states())
+        return max(abs(velocity) for velocity in self._finger_states()[1])
 
     @override
     def object_detected(self) -> bool:
@@ -439,7 +446,7 @@ class PybulletWorld(EngineWorld):
         """Each partner's gripper and robot, as this engine built them."""
         for name, body in zip(partner_names, partner_bodies, strict=True):
             robot = PybulletFreeFlyer(self, body, name)
-            self._crew.append((PybulletGripper(self, robot, name), robot))
+            self._crew.append((PybulletGripper(self, robot), robot))
         self.partners = tuple(
             Partner(name, robot, gripper) for name, (gripper, robot) in zip(partner_names, self._crew, strict=True)
         )
