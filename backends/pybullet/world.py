@@ -376,13 +376,20 @@ class PybulletHand(ServoHand):
 
     @override
     def pose(self) -> Pose:
-        _, _, _, position, orientation = self._palm_state()
-        return Pose(position, orientation)
+        def read() -> Pose:
+            _, _, _, position, orientation = self._palm_state()
+            return Pose(position, orientation)
+
+        # One pose a tick, so that its rotation matrix (cached on it) is computed once for all its readers.
+        return self._readings.get_or("palm_pose", read)
 
     @override
     def twist(self) -> Twist:
-        com, linear, angular, position, _ = self._palm_state()
-        return Twist(linear + cross(angular, position - com), angular)
+        def read() -> Twist:
+            com, linear, angular, position, _ = self._palm_state()
+            return Twist(linear + cross(angular, position - com), angular)
+
+        return self._readings.get_or("palm_twist", read)
 
     @override
     def force(self) -> Vector:
