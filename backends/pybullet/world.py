@@ -509,7 +509,8 @@ class PybulletWorld(EngineWorld):
     def _advance(self, steps: int) -> None:
         """Apply the drives, servos and forces again before each step: Bullet clears them after one."""
         client, dt = self.client, self.spec.timestep
-        # The bound methods, looked up once per tick rather than once per physics step.
+        # The bound methods, looked up once per tick rather than once per physics step (still at every call, so
+        # a profiler's wrapper on ``pb.stepSimulation``, as benchmarks/episode_speed.py installs, is seen).
         fingers, servos = self.gripper.drives, self.hand.servos
         move_fingers, drive_fingers, drive_hand, push_robot = (
             fingers.advance,
