@@ -62,6 +62,10 @@ class PybulletFreeFlyer(FreeFlyer):
         self._ee_offset = np.array(world.neutral.site(names.GRIPPER, names.EE_SITE))
         self._arm = [body.joints[start + name] for name in names.ARM_JOINTS]
         self._v_index = [body.movable.index(joint) + 6 for joint in self._arm]
+        self._arm_selection = np.zeros((6 + len(body.movable), 6 + len(self._arm)))
+        """``_selection``'s arm columns, which never change (its body block is filled in every tick)."""
+        for column, index in enumerate(self._v_index):
+            self._arm_selection[index, 6 + column] = 1.0
         self._signal = 0.0
         self._disturbance: tuple[Vector, Vector] | None = None
         self.wrench = ([0.0] * 3, [0.0] * 3)
@@ -79,7 +83,8 @@ class PybulletFreeFlyer(FreeFlyer):
         return self._body
 
     def _rotation(self) -> Vector:
-        return self._readings.array("base_rotation", lambda: quat_to_mat(self.base_pose().quaternion))
+        # The pose's own cached matrix: whoever else reads the base's rotation this tick shares it.
+        return self.base_pose().rotation
 
     @override
     def base_pose(self) -> Pose:
@@ -118,8 +123,10 @@ class PybulletFreeFlyer(FreeFlyer):
         """Positions and velocities of every movable joint (arm and fingers), in PyBullet's order."""
 
         def read() -> tuple[tuple[float, ...], tuple[float, ...]]:
-            states = self._body.joint_states(self._body.movable)
-            return tuple(position for position, _ in states), tuple(velocity for _, velocity in states)
+            positions, velocities, _, _ = zip(
+                *pb.getJointStates(self._body.id, self._body.movable, physicsClientId=self._client), strict=True
+            )
+            return positions, velocities
 
         return self._readings.get_or("joints", read)
 
@@ -139,10 +146,8 @@ class PybulletFreeFlyer(FreeFlyer):
         """``P`` with PyBullet's generalised velocity ``= P v`` (``v``: body and arm; the fingers' columns are 0)."""
 
         def build() -> Vector:
-            selection = np.zeros((6 + len(self._body.movable), 6 + len(self._arm)))
+            selection = self._arm_selection.copy()
             selection[:6, :6] = self._body_map()
-            for column, index in enumerate(self._v_index):
-                selection[index, 6 + column] = 1.0
             return selection
 
         return self._readings.array("selection", build)
@@ -210,12 +215,17 @@ class PybulletFreeFlyer(FreeFlyer):
         self._disturbance = wrench if np.any(wrench[0]) or np.any(wrench[1]) else None
 
     def apply_forces(self) -> None:
-        """Apply the thruster wrench and any disturbance for the next physics step."""
+        """Apply the thruster wrench and any disturbance for the next physics step.
+
+        Runs before every physics step, so the client is passed by position (PyBullet parses that faster).
+        The force acts at the base's centre of mass read now: Bullet takes its lever from that very point,
+        exactly zero.
+        """
         body, client = self._body.id, self._client
-        position, _ = pb.getBasePositionAndOrientation(body, physicsClientId=client)
+        position, _ = pb.getBasePositionAndOrientation(body, client)
         force, torque = self.wrench
-        pb.applyExternalForce(body, -1, force, position, pb.WORLD_FRAME, physicsClientId=client)
-        pb.applyExternalTorque(body, -1, torque, pb.WORLD_FRAME, physicsClientId=client)
+        pb.applyExternalForce(body, -1, force, position, pb.WORLD_FRAME, client)
+        pb.applyExternalTorque(body, -1, torque, pb.WORLD_FRAME, client)
         if not (self._arm_locked or self._arm_driven):
             # Locked or driven, the joints' motors hold them and absorb any torque; a joint has one control mode.
             pb.setJointMotorControlArray(
@@ -294,19 +304,19 @@ class PybulletGripper(Gripper):
 
     Args:
         world: the world being built.
-        robot: the free flyer the gripper is on.
-        name: that robot's name, ``robot`` or a partner's.
+        robot: the free flyer the gripper is on (its readings are the gripper's).
     """
 
-    def __init__(self, world: PybulletWorld, robot: PybulletFreeFlyer, name: str = "robot") -> None:
-        self._body = robot.body
-        drives = [drive for drive in world.neutral.fingers if drive.joint in self._body.joints]
-        self._joints = [self._body.joints[drive.joint] for drive in drives]
-        self.drives = FingerBank(self._body, drives, self._body.joint_inertia(self._joints), world.spec.timestep)
+    def __init__(self, world: PybulletWorld, robot: PybulletFreeFlyer) -> None:
+        body = robot.body
+        drives = [drive for drive in world.neutral.fingers if drive.joint in body.joints]
+        joints = [body.joints[drive.joint] for drive in drives]
+        self._in_movable = [body.movable.index(joint) for joint in joints]
+        """Where each finger is in the robot's movable joints, whose states the robot reads once a tick."""
+        self.drives = FingerBank(body, drives, body.joint_inertia(joints), world.spec.timestep)
         self._travel = drives[0].travel
         self._world = world
         self._robot = robot
-        self._readings = world.readings.scoped(names.prefix(name))
 
     @override
     def open(self) -> None:
@@ -320,17 +330,19 @@ class PybulletGripper(Gripper):
     def commanded_closed(self) -> bool:
         return self.drives.closing
 
-    def _finger_states(self) -> list[tuple[float, float]]:
-        return self._readings.get_or("finger_states", lambda: self._body.joint_states(self._joints))
+    def _finger_states(self) -> tuple[list[float], list[float]]:
+        """The fingers' positions and velocities, picked from the robot's reading of all its joints (one query)."""
+        positions, velocities = self._robot.movable_joint_states()
+        return [positions[index] for index in self._in_movable], [velocities[index] for index in self._in_movable]
 
     @override
     def aperture(self) -> float:
-        (left, _), (right, _) = self._finger_states()
+        left, right = self._finger_states()[0]
         return min(max(0.5 * (left + right) / self._travel, 0.0), 1.0)
 
     @override
     def finger_speed(self) -> float:
-        return max(abs(velocity) for _, velocity in self._finger_states())
+        return max(abs(velocity) for velocity in self._finger_states()[1])
 
     @override
     def object_detected(self) -> bool:
@@ -352,8 +364,7 @@ class PybulletHand(ServoHand):
 
     @override
     def _set_targets(self, targets: list[float], slide_limits: list[float]) -> None:
-        self.servos.targets = targets
-        self.servos.limits[: len(slide_limits)] = slide_limits
+        self.servos.command(targets, slide_limits)
 
     @override
     def _pad_opening(self) -> float:
@@ -365,13 +376,20 @@ class PybulletHand(ServoHand):
 
     @override
     def pose(self) -> Pose:
-        _, _, _, position, orientation = self._palm_state()
-        return Pose(position, orientation)
+        def read() -> Pose:
+            _, _, _, position, orientation = self._palm_state()
+            return Pose(position, orientation)
+
+        # One pose a tick, so that its rotation matrix (cached on it) is computed once for all its readers.
+        return self._readings.get_or("palm_pose", read)
 
     @override
     def twist(self) -> Twist:
-        com, linear, angular, position, _ = self._palm_state()
-        return Twist(linear + cross(angular, position - com), angular)
+        def read() -> Twist:
+            com, linear, angular, position, _ = self._palm_state()
+            return Twist(linear + cross(angular, position - com), angular)
+
+        return self._readings.get_or("palm_twist", read)
 
     @override
     def force(self) -> Vector:
@@ -435,7 +453,7 @@ class PybulletWorld(EngineWorld):
         """Each partner's gripper and robot, as this engine built them."""
         for name, body in zip(partner_names, partner_bodies, strict=True):
             robot = PybulletFreeFlyer(self, body, name)
-            self._crew.append((PybulletGripper(self, robot, name), robot))
+            self._crew.append((PybulletGripper(self, robot), robot))
         self.partners = tuple(
             Partner(name, robot, gripper) for name, (gripper, robot) in zip(partner_names, self._crew, strict=True)
         )
@@ -491,18 +509,27 @@ class PybulletWorld(EngineWorld):
     def _advance(self, steps: int) -> None:
         """Apply the drives, servos and forces again before each step: Bullet clears them after one."""
         client, dt = self.client, self.spec.timestep
+        # The bound methods, looked up once per tick rather than once per physics step (still at every call, so
+        # a profiler's wrapper on ``pb.stepSimulation``, as benchmarks/episode_speed.py installs, is seen).
         fingers, servos = self.gripper.drives, self.hand.servos
-        partners = [(gripper.drives, robot) for gripper, robot in self._crew]
+        move_fingers, drive_fingers, drive_hand, push_robot = (
+            fingers.advance,
+            fingers.apply,
+            servos.apply,
+            self.robot.apply_forces,
+        )
+        partners = [(gripper.drives.advance, gripper.drives.apply, robot.apply_forces) for gripper, robot in self._crew]
+        step = pb.stepSimulation
         for _ in range(steps):
-            fingers.advance(dt)
-            fingers.apply()
-            servos.apply()
-            self.robot.apply_forces()
-            for partner_fingers, partner_robot in partners:
-                partner_fingers.advance(dt)
-                partner_fingers.apply()
-                partner_robot.apply_forces()
-            pb.stepSimulation(physicsClientId=client)
+            move_fingers(dt)
+            drive_fingers()
+            drive_hand()
+            push_robot()
+            for move_partner, drive_partner, push_partner in partners:
+                move_partner(dt)
+                drive_partner()
+                push_partner()
+            step(client)
         self._time += steps * dt
 
     @override
