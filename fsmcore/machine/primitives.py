@@ -307,26 +307,21 @@ def object_placed(episode: Episode) -> bool:
     return seen >= episode.thresholds.placed_dwell
 
 
+def _arrived_closed(episode: Episode) -> bool:
+    """The robot has arrived (``Robot.arrived``) with its gripper commanded closed."""
+    return episode.robot.arrived(episode.now) and episode.gripper.commanded_closed()
+
+
 @CATALOG.guard()
 def arrived_empty(episode: Episode) -> bool:
     """The robot has arrived with the gripper closed on nothing: the aperture at or below beta."""
-    gripper = episode.gripper
-    return (
-        episode.robot.arrived(episode.now)
-        and gripper.commanded_closed()
-        and gripper.aperture() <= episode.thresholds.beta
-    )
+    return _arrived_closed(episode) and episode.gripper.aperture() <= episode.thresholds.beta
 
 
 @CATALOG.guard()
 def arrived_holding(episode: Episode) -> bool:
     """The robot has arrived with the gripper closed on something wider than beta."""
-    gripper = episode.gripper
-    return (
-        episode.robot.arrived(episode.now)
-        and gripper.commanded_closed()
-        and gripper.aperture() > episode.thresholds.beta
-    )
+    return _arrived_closed(episode) and episode.gripper.aperture() > episode.thresholds.beta
 
 
 def estimated_pull(episode: Episode) -> float:
