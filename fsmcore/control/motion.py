@@ -24,6 +24,7 @@ from fsmcore.geometry import (
     Pose,
     Twist,
     Vector,
+    cross,
     norm,
     normalize_quat,
     orientation_error,
@@ -116,6 +117,11 @@ class Reference:
     linear_acceleration: Vector
     angular_acceleration: Vector
 
+    @classmethod
+    def at_rest(cls, pose: Pose) -> Reference:
+        """Holding ``pose``: no velocity, no acceleration."""
+        return cls(pose, Twist(), np.zeros(3), np.zeros(3))
+
 
 FrameReading = Callable[[], tuple[Pose, Twist]]
 """The current pose of a frame that moves and its twist (world frame; the linear velocity of its origin)."""
@@ -129,7 +135,7 @@ def carried(reference: Reference, frame: Pose, motion: Twist) -> Reference:
     """
     rotation = frame.rotation
     arm = rotation @ reference.pose.position
-    linear = motion.linear + np.cross(motion.angular, arm) + rotation @ reference.twist.linear
+    linear = motion.linear + cross(motion.angular, arm) + rotation @ reference.twist.linear
     return Reference(
         frame.compose(reference.pose),
         Twist(linear, motion.angular + rotation @ reference.twist.angular),

@@ -36,7 +36,7 @@ from fsmcore.control.propulsion import IdealPropulsion, Propulsion, Thrust
 from fsmcore.control.thrust_share import shared_scale
 from fsmcore.engine.interfaces import FreeFlyer
 from fsmcore.errors import ConfigError
-from fsmcore.geometry import Pose, Twist, Vector, as_vector
+from fsmcore.geometry import Pose, Twist, Vector, as_vector, cross, norm
 
 
 class RobotMode(enum.Enum):
@@ -139,9 +139,7 @@ class Robot:
     def _frame_motion(self, pose: Pose, motion: Twist) -> tuple[float, float]:
         """How fast a frame at ``pose`` moving with ``motion`` carries the body along (m/s), and turns (rad/s)."""
         arm = self.plant.base_pose().position - pose.position
-        return float(np.linalg.norm(motion.linear + np.cross(motion.angular, arm))), float(
-            np.linalg.norm(motion.angular)
-        )
+        return norm(motion.linear + cross(motion.angular, arm)), norm(motion.angular)
 
     def _plan(
         self, waypoints: Sequence[Pose], now: float, start: Pose, limits: MotionLimits, frame: FrameReading | None
@@ -273,7 +271,7 @@ class Robot:
         pose, twist = self.plant.base_pose(), self.plant.base_twist()
         goal = self._legs[-1].goal
         if self._frame is not None:
-            held = carried(Reference(goal, Twist(), np.zeros(3), np.zeros(3)), *self._frame())
+            held = carried(Reference.at_rest(goal), *self._frame())
             goal, twist = held.pose, Twist(twist.linear - held.twist.linear, twist.angular - held.twist.angular)
         return (
             pose.distance_to(goal) <= self.arrival.position
@@ -291,7 +289,7 @@ class Robot:
             if now < leg.end_time:
                 return leg.reference(now)
         pose = self._hold
-        return Reference(pose, Twist(), np.zeros(3), np.zeros(3))
+        return Reference.at_rest(pose)
 
     def tick(self, now: float) -> Vector:
         """Evaluate the active controller, apply the wrench its propulsion produces (and arm torques).

@@ -17,6 +17,7 @@ from fsmcore.control.impedance import operational_inertia
 from fsmcore.control.motion import FrameReading
 from fsmcore.engine.scene import PerchingArm
 from fsmcore.errors import ConfigError
+from fsmcore.geometry import norm
 from fsmcore.machine.catalog import Catalog
 from fsmcore.machine.context import Episode
 from fsmcore.machine.declaration import SEPARATOR
@@ -216,7 +217,7 @@ def object_out_of_reach(episode: Episode, radius: float = 2.0) -> bool:
     more than ``fsmcore.control.motion.FOLLOW_SHARE`` of its speed or turn-rate limit). The
     workspace: within ``radius`` m of the scene's origin, where the robot starts.
     """
-    far = float(np.linalg.norm(episode.world.object_pose().position)) > radius
+    far = norm(episode.world.object_pose().position) > radius
     return far or not episode.robot.can_follow(_object_frame(episode))
 
 
