@@ -24,7 +24,7 @@ from fsmcore.engine.registry import make_world
 from fsmcore.engine.scene import Layout, SceneSpec
 from fsmcore.episode.hand_source import HandSource
 from fsmcore.episode.runner import EpisodeResult, EpisodeRunner, Monitor, RunConfig, TickObserver
-from fsmcore.episode.safeguards import CheckedGripper, CheckedHandSource
+from fsmcore.episode.safeguards import ApertureLoss, CheckedGripper, CheckedHandSource
 from fsmcore.episode.summary import episode_summary
 from fsmcore.errors import ConfigError
 from fsmcore.machine.catalog import Catalog
@@ -236,12 +236,16 @@ def run_handover(
     source = CheckedHandSource(faults.hand_source(hand_source or make_hand_source(run.participant_name, task=run.task)))
     world = make_world(run.backend, spec)
     try:
-        plant = faults.plant(world.robot, lambda: world.time)
+
+        def clock() -> float:
+            return world.time
+
+        plant = faults.plant(world.robot, clock)
         robot = Robot(plant, propulsion=faults.propulsion(PROPULSIONS[run.propulsion]()))
         whole_body = IMPEDANCE_LAWS[run.impedance_law]
         episode = Episode(world, robot, run.impedance(), run.thresholds, run.targets(), whole_body=whole_body)
-        episode.gripper = CheckedGripper(faults.gripper(world.gripper, lambda: world.time))
-        episode.pull_error = faults.pull_error(episode.pull_error, lambda: world.time)
+        episode.gripper = gripper = CheckedGripper(faults.gripper(world.gripper, clock), clock)
+        episode.pull_error = faults.pull_error(episode.pull_error, clock)
         partners = [
             (
                 partner_compiled,
@@ -269,6 +273,7 @@ def run_handover(
             run.config,
             monitors=monitors,
             observers=observers,
+            watches=(ApertureLoss(gripper),),
             seed=run.seed,
             partners=partners,
         )

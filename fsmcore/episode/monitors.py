@@ -226,7 +226,8 @@ class ReleaseCondition:
             return None
         thresholds = episode.thresholds
         aperture = gripper.aperture()
-        if aperture <= thresholds.beta:
+        # Not ``<= beta``: a missing reading (NaN, ``fsmcore.episode.safeguards``) shows no grip, as to the guards.
+        if not aperture > thresholds.beta:
             return None
         speed = episode.robot.plant.ee_twist().speed
         signalled = next(

@@ -3,8 +3,9 @@
 One control tick, in order: the hand source commands the hand; the machine
 steps (a state timeout, else the first exit whose guard holds, whose target's
 actions then run); the robot's controller applies its wrench; the trace records
-the row; each monitor checks, then the robot's propulsion watch
-(``fsmcore.episode.propulsion_watch``; the first violation or fault aborts the episode); each tick
+the row; each monitor checks, then the robot's watches (its propulsion watch,
+``fsmcore.episode.propulsion_watch``, and any the run adds, such as a lost sensor's,
+``fsmcore.episode.safeguards``; the first violation or fault aborts the episode); each tick
 observer sees the episode. Between two ticks the physics advances by a whole
 number of its own steps with every command held. A scene with partner robots (``World.partners``)
 runs one machine per robot: each steps after the first robot's, each robot's controller after the
@@ -193,6 +194,8 @@ class EpisodeRunner:
         config: rates and budget.
         monitors: invariants checked at every tick, in order, after the trace row; by default the
             hand-force limit and every invariant of ``fsmcore.episode.monitors``, fresh for this episode.
+        watches: checked at every tick after the propulsion watch, for faults rather than violations
+            (their aborts count as no invariant's): the first robot's alone.
         observers: called at every tick after the monitors, in order.
         seed: seeds the hand source's random generator.
         partners: a machine for each of the world's further robots (``World.partners``, in order): its
@@ -214,6 +217,7 @@ class EpisodeRunner:
         config: RunConfig | None = None,
         monitors: Sequence[Monitor] | None = None,
         observers: Sequence[TickObserver] = (),
+        watches: Sequence[Monitor] = (),
         seed: int = 0,
         partners: Sequence[tuple[CompiledSequence, Episode]] = (),
     ) -> None:
@@ -225,8 +229,9 @@ class EpisodeRunner:
         self.config = config or RunConfig()
         self.monitors = tuple(monitors) if monitors is not None else (HandForceLimit(), *invariants(sequence))
         self.observers = tuple(observers)
-        self.propulsion_watch = PropulsionWatch()
-        """This robot's propulsion fault detector, judged after the monitors (its abort is no violation)."""
+        self.watches = (PropulsionWatch(), *watches)
+        """This robot's fault detectors (its propulsion's first), judged after the monitors (their aborts are no
+        violations)."""
         self.view = SceneView(world, handover_pose)
         self.rng = np.random.default_rng(seed)
         self._model = _Model()
@@ -314,7 +319,7 @@ class EpisodeRunner:
         if self.partners:
             self.crew.record(self.world)
         for runner in (self, *self.partners):
-            for monitor in (*runner.monitors, runner.propulsion_watch):
+            for monitor in (*runner.monitors, *runner.watches):
                 violation = monitor.check(runner.episode)
                 if violation is not None:
                     robot = f"{runner.episode.name}: " if runner.episode.name else ""

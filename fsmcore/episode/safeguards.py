@@ -7,15 +7,24 @@ Every run passes its hand source and its gripper through these (``session.run_ha
   ``HAND_REACH`` from the hand's rest pose (no person reaches that far) is
   refused; the hand keeps the last sane command (at the start, it stays where
   it is, open). Refused commands are counted in the summary.
-* ``CheckedGripper``: a non-finite aperture reading is replaced by the last
-  finite one (before any, by the commanded state: open 1, closed 0), so a guard
-  comparing it with beta never sees NaN, for which every comparison is false
-  and every exit would stay shut until a timeout.
+* ``CheckedGripper``: a non-finite aperture reading is missing. It is replaced
+  by the last finite one only while that is fresh (read within ``APERTURE_HOLD``
+  s, a sensor's zero-order hold over a dropped sample); otherwise the reading
+  stays NaN, for which every comparison with beta is false, so no guard decides
+  on it: a grasp check neither passes nor fails, no rule releases, and the state
+  waits for a reading (or its timeout). Never a value made up from the command
+  or read long ago: a stale "open" passes a grasp check on nothing, a made-up
+  "closed" fails one on the object and reopens the gripper in the person's hand.
+* ``ApertureLoss``: a watch the runner checks at every tick (``EpisodeRunner``'s
+  ``watches``): once the sequence has read no finite aperture for
+  ``APERTURE_LOSS`` s, the sensor is lost and the episode aborts where it is,
+  the gripper as it was, instead of waiting in its state until the time budget.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 from typing_extensions import override
@@ -23,6 +32,7 @@ from typing_extensions import override
 from fsmcore.engine.interfaces import Gripper, GripperProxy, HandCommand
 from fsmcore.engine.scene import HAND_REACH
 from fsmcore.episode.hand_source import HandSource, SceneView
+from fsmcore.machine.context import Episode
 
 
 class CheckedHandSource(HandSource):
@@ -79,23 +89,67 @@ def _sane(command: HandCommand, view: SceneView) -> bool:
     )
 
 
+APERTURE_HOLD = 0.05
+"""How long (s) the last finite aperture reading stands in for missing ones: three control ticks
+at 62.5 Hz. The fingers close at about 1 aperture/s, so the held value is off by 0.05 at most."""
+
+APERTURE_LOSS = 1.0
+"""How long (s) the aperture may read nothing finite before the sensor counts as lost: 62 ticks, which
+a working sensor dropping one reading in ten misses by chance with odds of 1e-62."""
+
+
 class CheckedGripper(GripperProxy):
-    """``inner``, its non-finite aperture readings replaced by the last finite one.
+    """``inner``, a non-finite aperture reading replaced by the last finite one if it is fresh, else NaN.
 
     Args:
         inner: the world's gripper (with any fault injected).
+        clock: the simulated time, to date the readings.
     """
 
-    def __init__(self, inner: Gripper) -> None:
+    def __init__(self, inner: Gripper, clock: Callable[[], float]) -> None:
         super().__init__(inner)
-        self._last: float | None = None
+        self.clock = clock
+        self._last: tuple[float, float] | None = None
+        """When the last finite reading was taken, and its value."""
+        self._missing: tuple[float, float] | None = None
+        """When the current run of non-finite readings began, and when the last of them was read."""
 
     @override
     def aperture(self) -> float:
         reading = self.inner.aperture()
+        now = self.clock()
         if math.isfinite(reading):
-            self._last = reading
+            self._last, self._missing = (now, reading), None
             return reading
-        if self._last is None:
-            return 0.0 if self.inner.commanded_closed() else 1.0
-        return self._last
+        # A gap in the reading (no guard asked) is no evidence of a loss: the run begins again.
+        began = self._missing[0] if self._missing is not None and now - self._missing[1] <= APERTURE_HOLD else now
+        self._missing = (began, now)
+        if self._last is not None and now - self._last[0] <= APERTURE_HOLD:
+            return self._last[1]
+        return math.nan
+
+    def missing_for(self, now: float) -> float:
+        """How long (s) every reading up to ``now`` has been non-finite; 0 after a finite one or a gap."""
+        if self._missing is None or now - self._missing[1] > APERTURE_HOLD:
+            return 0.0
+        return now - self._missing[0]
+
+
+class ApertureLoss:
+    """Aborts once ``gripper`` has read nothing finite for ``APERTURE_LOSS`` s; a runner's watch.
+
+    Args:
+        gripper: the episode's checked gripper, whose readings the sequence's guards take.
+    """
+
+    name = "aperture sensor lost"
+
+    def __init__(self, gripper: CheckedGripper) -> None:
+        self.gripper = gripper
+
+    def check(self, episode: Episode) -> str | None:
+        """The loss, once it has lasted; called by the runner at every tick after the monitors; only reads."""
+        missing = self.gripper.missing_for(episode.now)
+        if missing < APERTURE_LOSS:
+            return None
+        return f"no finite aperture reading for {missing:.2f} s in {episode.state}: the robot stops, its gripper as is"

@@ -58,7 +58,8 @@ def _aperture(values: Mapping[str, float], rng: np.random.Generator) -> Injectio
 @fault(
     "aperture-nan",
     "the gripper's aperture reads NaN with probability RATE per reading",
-    "a non-finite reading is treated as missing (the last finite one holds); the handover goes on",
+    "a non-finite reading is missing: the last finite one holds for 0.05 s, then no guard decides on it;"
+    " the handover goes on, and a sensor that reads nothing for 1 s aborts the episode where it is",
     Param("rate", 0.1, 0.0, 1.0, "probability that a reading is NaN"),
 )
 def _aperture_nan(values: Mapping[str, float], rng: np.random.Generator) -> Injection:

@@ -10,7 +10,8 @@ import pytest
 from fsmcore.engine.interfaces import HandCommand
 from fsmcore.engine.scene import HAND_REACH
 from fsmcore.episode.hand_source import HandSource, SceneView
-from fsmcore.episode.safeguards import CheckedGripper, CheckedHandSource
+from fsmcore.episode.runner import RunConfig
+from fsmcore.episode.safeguards import APERTURE_HOLD, CheckedGripper, CheckedHandSource
 from fsmcore.geometry import Pose
 from tests.doubles import HANDOVER, ScriptedWorld
 
@@ -70,20 +71,41 @@ def test_a_target_just_within_reach_is_kept() -> None:
     assert source.report() == {}
 
 
-def test_a_non_finite_aperture_reads_as_the_last_finite_one() -> None:
+def test_a_non_finite_aperture_reads_as_the_last_finite_one_while_that_is_fresh() -> None:
     world = ScriptedWorld()
-    gripper = CheckedGripper(world.gripper)
+    gripper = CheckedGripper(world.gripper, lambda: world.time)
     world.gripper.value = 0.4
     assert gripper.aperture() == 0.4
     world.gripper.value = math.nan
+    world.step(round(APERTURE_HOLD / world.timestep))
     assert gripper.aperture() == 0.4
+    world.step(1)
+    assert math.isnan(gripper.aperture())
 
 
-def test_a_non_finite_aperture_before_any_reading_follows_the_command() -> None:
+@pytest.mark.parametrize("closed", [True, False])
+def test_a_non_finite_aperture_before_any_reading_is_missing_whatever_the_command(closed: bool) -> None:
+    """No value is made up from the command: a made-up "closed" fails a grasp check on the object."""
     world = ScriptedWorld()
     world.gripper.value = math.nan
-    gripper = CheckedGripper(world.gripper)
-    gripper.close()
-    assert gripper.aperture() == 0.0
-    gripper.open()
-    assert CheckedGripper(world.gripper).aperture() == 1.0
+    gripper = CheckedGripper(world.gripper, lambda: world.time)
+    gripper.close() if closed else gripper.open()
+    assert math.isnan(gripper.aperture())
+
+
+def test_a_run_of_missing_readings_is_a_loss_only_while_the_sequence_keeps_reading() -> None:
+    world = ScriptedWorld()
+    world.gripper.value = math.nan
+    gripper = CheckedGripper(world.gripper, lambda: world.time)
+    tick = RunConfig().steps_per_tick(world.timestep)
+    gripper.aperture()
+    world.step(10 * tick)
+    assert gripper.missing_for(world.time) == 0.0  # nothing read in between: no evidence
+    gripper.aperture()
+    for _ in range(3):
+        world.step(tick)
+        gripper.aperture()
+    assert gripper.missing_for(world.time) == pytest.approx(3 * tick * world.timestep)
+    world.gripper.value = 0.5
+    gripper.aperture()
+    assert gripper.missing_for(world.time) == 0.0

@@ -11,6 +11,7 @@ from fsmcore.control.propulsion import AstrobeePropulsion
 from fsmcore.engine.interfaces import HandCommand
 from fsmcore.engine.scene import SceneSpec
 from fsmcore.episode.hand_source import HandSource, SceneView
+from fsmcore.episode.safeguards import APERTURE_LOSS
 from fsmcore.geometry import Pose
 from handover_tasks.cli import main
 from handover_tasks.faults import FAULTS, FaultError, parse_fault
@@ -146,6 +147,22 @@ def test_garbage_frames_are_refused_by_the_runs_safeguard_and_the_handover_still
     assert int(str(result.extra["hand_commands_refused"])) > 100
     assert result.success, result.reason
     assert run.labels()["faults"] == ["tracker-nan:rate=0.2", "tracker-absurd:rate=0.2"]
+
+
+@pytest.mark.parametrize("task", ["human-to-robot", "collaborative"])
+def test_a_missing_aperture_reading_neither_passes_nor_fails_the_grasp_check(task: str) -> None:
+    """Person 34's grasp check meets a NaN: it once read as closed on nothing and reopened in the person's hand."""
+    result = run_handover(HandoverRun(task=task, participant="person", seed=34, faults=(parse_fault("aperture-nan"),)))
+    assert result.success, result.reason
+    assert result.retries == 0
+    assert "grasp_failed" not in [entry.event for entry in result.trace.events]
+
+
+def test_a_dead_aperture_sensor_aborts_the_episode_where_it_is_instead_of_waiting_for_the_budget() -> None:
+    result = run_handover(HandoverRun(task="human-to-robot", faults=(parse_fault("aperture-nan:rate=1"),)))
+    assert result.cause.value == "aborted"
+    assert result.reason.startswith("aperture sensor lost: no finite aperture reading for 1."), result.reason
+    assert result.sim_time < APERTURE_LOSS + 0.1
 
 
 def test_a_fault_drawn_from_the_seed_makes_the_same_run_again_and_changes_the_run() -> None:
