@@ -50,7 +50,7 @@ from fsmcore.episode.propulsion_watch import PropulsionWatch
 from fsmcore.episode.trace import COLUMNS, Trace
 from fsmcore.geometry import Pose
 from fsmcore.machine.compiler import RETRY_LIMIT_TRIGGER, TIMEOUT_TRIGGER, CompiledExit, CompiledSequence
-from fsmcore.machine.context import Episode
+from fsmcore.machine.context import Episode, MissingReadingError
 from fsmcore.machine.declaration import TerminalKind
 from fsmcore.machine.events import Event
 
@@ -296,10 +296,12 @@ class EpisodeRunner:
             self._timed_out = True
             self._fire(TIMEOUT_TRIGGER)
             return
-        for exit_ in state.exits:
-            if exit_.guard(episode):
-                self._take(exit_)
-                return
+        try:
+            taken = next((exit_ for exit_ in state.exits if exit_.guard(episode)), None)
+        except MissingReadingError:
+            return  # undecided: the state waits for the next reading (or its timeout, or the sensor's loss)
+        if taken is not None:
+            self._take(taken)
 
     def _abort(self, reason: str) -> None:
         self._abort_reason = reason

@@ -10,9 +10,11 @@ Every run passes its hand source and its gripper through these (``session.run_ha
 * ``CheckedGripper``: a non-finite aperture reading is missing. It is replaced
   by the last finite one only while that is fresh (read within ``APERTURE_HOLD``
   s, a sensor's zero-order hold over a dropped sample); otherwise the reading
-  stays NaN, for which every comparison with beta is false, so no guard decides
-  on it: a grasp check neither passes nor fails, no rule releases, and the state
-  waits for a reading (or its timeout). Never a value made up from the command
+  stays NaN. A guard reading it (``Episode.aperture``) raises
+  ``MissingReadingError``, and the runner takes no exit at that tick: a grasp
+  check neither passes nor fails, no rule releases, no later exit is taken in
+  place of the undecided one, and the state waits for a reading (or its
+  timeout). Never a value made up from the command
   or read long ago: a stale "open" passes a grasp check on nothing, a made-up
   "closed" fails one on the object and reopens the gripper in the person's hand.
 * ``ApertureLoss``: a watch the runner checks at every tick (``EpisodeRunner``'s

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, fields
 
@@ -9,7 +10,7 @@ from fsmcore.checks import require_positive_finite
 from fsmcore.control.impedance import ImpedanceBehavior, WholeBody
 from fsmcore.control.robot import Robot
 from fsmcore.engine.interfaces import Gripper, World
-from fsmcore.errors import ConfigError, UnknownNameError
+from fsmcore.errors import ConfigError, HandoverError, UnknownNameError
 from fsmcore.geometry import Pose
 from fsmcore.machine.declaration import SEPARATOR
 from fsmcore.machine.events import EventLog
@@ -53,6 +54,15 @@ Target = Callable[["Episode"], Sequence[Pose]]
 def _calibrated() -> float:
     """A calibrated robot's thrust belief: no error."""
     return 0.0
+
+
+class MissingReadingError(HandoverError):
+    """A guard met a sensor reading that is missing (not finite), so it can neither hold nor fail.
+
+    Raised by ``Episode.aperture``. The runner catches it while it steps the machine and takes no
+    exit at that tick: an exit listed after the undecided one is not taken in its place (a
+    robot that cannot tell whether it holds the object does not take the exit for holding none).
+    """
 
 
 class Episode:
@@ -127,6 +137,17 @@ class Episode:
     def emit(self, event: str, detail: str = "") -> None:
         """Record an event at the current time."""
         self.log.emit(self.world.time, self.prefix + event, detail)
+
+    def aperture(self) -> float:
+        """The gripper's aperture, as the guards read it.
+
+        Raises:
+            MissingReadingError: the reading is not finite (a missing one, ``fsmcore.episode.safeguards``).
+        """
+        reading = self.gripper.aperture()
+        if not math.isfinite(reading):
+            raise MissingReadingError(f"the gripper's aperture reads {reading} in {self.state}, not a number in 0..1")
+        return reading
 
     def held_for(self, key: str, condition: bool) -> float:
         """How long (s) ``condition`` has held without a break in this state, under ``key``."""

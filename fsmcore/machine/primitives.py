@@ -181,7 +181,7 @@ def elapsed(episode: Episode, seconds: float) -> bool:
 @CATALOG.guard()
 def gripper_open(episode: Episode) -> bool:
     """The gripper reads open."""
-    return episode.gripper.aperture() >= episode.thresholds.open_aperture
+    return episode.aperture() >= episode.thresholds.open_aperture
 
 
 def _gripper_settled(episode: Episode) -> bool:
@@ -200,13 +200,13 @@ def gripper_closed(episode: Episode) -> bool:
 @CATALOG.guard()
 def grasp_held(episode: Episode) -> bool:
     """The closing fingers have stopped with the aperture above beta: the object is gripped."""
-    return _gripper_settled(episode) and episode.gripper.aperture() > episode.thresholds.beta
+    return _gripper_settled(episode) and episode.aperture() > episode.thresholds.beta
 
 
 @CATALOG.guard()
 def closed_empty(episode: Episode) -> bool:
     """The closing fingers have stopped at or below beta: they closed on nothing."""
-    return _gripper_settled(episode) and episode.gripper.aperture() <= episode.thresholds.beta
+    return _gripper_settled(episode) and episode.aperture() <= episode.thresholds.beta
 
 
 @CATALOG.guard(bounds={"radius": (0.0, math.inf)})
@@ -230,13 +230,13 @@ def missed_within_reach(episode: Episode, radius: float = 2.0) -> bool:
 @CATALOG.guard(needs_ic=True)
 def grasp_ok(episode: Episode) -> bool:
     """The grasp check passes: aperture above beta."""
-    return episode.gripper.aperture() > episode.thresholds.beta
+    return episode.aperture() > episode.thresholds.beta
 
 
 @CATALOG.guard(needs_ic=True)
 def grasp_failed(episode: Episode) -> bool:
     """The grasp check fails: aperture at or below beta."""
-    return episode.gripper.aperture() <= episode.thresholds.beta
+    return episode.aperture() <= episode.thresholds.beta
 
 
 @CATALOG.guard()
@@ -298,7 +298,7 @@ def peer_grasp_confirmed(episode: Episode) -> bool:
 def receiver_pulling(episode: Episode) -> bool:
     """The paper's release rule: gripping (aperture above beta) and end-effector speed above alpha."""
     thresholds = episode.thresholds
-    return episode.gripper.aperture() > thresholds.beta and episode.robot.plant.ee_twist().speed > thresholds.alpha
+    return episode.aperture() > thresholds.beta and episode.robot.plant.ee_twist().speed > thresholds.alpha
 
 
 @CATALOG.guard(needs_ic=True)
@@ -316,13 +316,13 @@ def _arrived_closed(episode: Episode) -> bool:
 @CATALOG.guard()
 def arrived_empty(episode: Episode) -> bool:
     """The robot has arrived with the gripper closed on nothing: the aperture at or below beta."""
-    return _arrived_closed(episode) and episode.gripper.aperture() <= episode.thresholds.beta
+    return _arrived_closed(episode) and episode.aperture() <= episode.thresholds.beta
 
 
 @CATALOG.guard()
 def arrived_holding(episode: Episode) -> bool:
     """The robot has arrived with the gripper closed on something wider than beta."""
-    return _arrived_closed(episode) and episode.gripper.aperture() > episode.thresholds.beta
+    return _arrived_closed(episode) and episode.aperture() > episode.thresholds.beta
 
 
 def estimated_pull(episode: Episode) -> float:
@@ -364,6 +364,6 @@ def receiver_pulling_away(episode: Episode, force: float = 2.0, dwell: float = 0
     and a person who lets go stops pulling at once, so neither opens the
     gripper; a receiver taking the object pulls it away for longer than the dwell.
     """
-    gripping = episode.gripper.aperture() > episode.thresholds.beta
+    gripping = episode.aperture() > episode.thresholds.beta
     pulled = episode.held_for("receiver_pulling_away", gripping and estimated_pull(episode) > force)
     return pulled >= dwell and receiver_pulling(episode)

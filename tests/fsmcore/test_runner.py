@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -97,6 +99,24 @@ def test_an_aborted_terminal_aborts() -> None:
     result, _ = run(one_phase(flag_state("go", "never", "done", Timeout(0.1, "aborted"))))
     assert result.outcome is Outcome.ABORTED
     assert "aborted" in result.reason
+
+
+def test_a_guard_that_meets_a_missing_reading_takes_no_exit_and_no_later_exit_in_its_place() -> None:
+    """The aperture reads NaN until 0.5 s: ``gripper_open`` is undecided, so the exit after it is not taken."""
+    world = FlagWorld()
+    world.flags["ready"] = True
+    world.gripper.open()
+    world.gripper.value = math.nan
+
+    def sensor_back(world: ScriptedWorld) -> None:
+        if world.time >= 0.5 and math.isnan(world.gripper.value):
+            world.gripper.value = 1.0
+
+    world.script = sensor_back
+    state = State("wait", (), (Exit(call("gripper_open"), "done"), Exit(call("flag", name="ready"), "aborted")))
+    result, _ = run(one_phase(state), world=world)
+    assert result.outcome is Outcome.SUCCESS, result.reason
+    assert result.sim_time == pytest.approx(0.5, abs=0.016 + 1e-9)
 
 
 def test_an_unstable_world_aborts_with_the_reason() -> None:

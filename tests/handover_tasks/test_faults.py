@@ -149,10 +149,16 @@ def test_garbage_frames_are_refused_by_the_runs_safeguard_and_the_handover_still
     assert run.labels()["faults"] == ["tracker-nan:rate=0.2", "tracker-absurd:rate=0.2"]
 
 
-@pytest.mark.parametrize("task", ["human-to-robot", "collaborative"])
-def test_a_missing_aperture_reading_neither_passes_nor_fails_the_grasp_check(task: str) -> None:
-    """Person 34's grasp check meets a NaN: it once read as closed on nothing and reopened in the person's hand."""
-    result = run_handover(HandoverRun(task=task, participant="person", seed=34, faults=(parse_fault("aperture-nan"),)))
+@pytest.mark.parametrize(("task", "seed"), [("human-to-robot", 34), ("collaborative", 34), ("collaborative", 7)])
+def test_a_missing_aperture_reading_decides_no_exit(task: str, seed: int) -> None:
+    """Campaign finds. Person 34's grasp check meets a NaN: read as closed on nothing, it reopened in the person's hand.
+
+    Person 7's retraction meets one on arrival: ``arrived_holding`` undecided, the next exit (``arrived``, to done)
+    ended the collaborative task with the object still in the robot's gripper.
+    """
+    result = run_handover(
+        HandoverRun(task=task, participant="person", seed=seed, faults=(parse_fault("aperture-nan"),))
+    )
     assert result.success, result.reason
     assert result.retries == 0
     assert "grasp_failed" not in [entry.event for entry in result.trace.events]
