@@ -2,8 +2,10 @@
 
 An action runs once, when its state is entered; it may command the robot and
 gripper and record events. A guard is evaluated at every control tick while its
-state is active; it must only read. Both receive the ``Episode`` and the
-parameters written in the declaration.
+state is active; it must only read. A guard that needs a reading the robot
+does not have (``Episode.aperture`` raises ``MissingReadingError``) decides
+nothing: no exit of the state is taken at that tick. Both receive the
+``Episode`` and the parameters written in the declaration.
 
 Each primitive carries what a validator needs to know about it: whether it
 switches impedance control on or off, whether it belongs to the transfer (and
