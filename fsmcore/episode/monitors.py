@@ -226,7 +226,7 @@ class ReleaseCondition:
             return None
         thresholds = episode.thresholds
         aperture = gripper.aperture()
-        # Not ``<= beta``: a missing reading (NaN, ``fsmcore.episode.safeguards``) shows no grip, as to the guards.
+        # Not ``<= beta``: a missing reading (NaN, ``fsmcore.episode.safeguards``) shows no grip; no guard used it.
         if not aperture > thresholds.beta:
             return None
         speed = episode.robot.plant.ee_twist().speed
