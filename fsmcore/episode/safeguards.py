@@ -123,18 +123,25 @@ class CheckedGripper(GripperProxy):
         if math.isfinite(reading):
             self._last, self._missing = (now, reading), None
             return reading
-        # A gap in the reading (no guard asked) is no evidence of a loss: the run begins again.
-        began = self._missing[0] if self._missing is not None and now - self._missing[1] <= APERTURE_HOLD else now
-        self._missing = (began, now)
+        began = self._run_began(now)
+        self._missing = (now if began is None else began, now)
         if self._last is not None and now - self._last[0] <= APERTURE_HOLD:
             return self._last[1]
         return math.nan
 
     def missing_for(self, now: float) -> float:
         """How long (s) every reading up to ``now`` has been non-finite; 0 after a finite one or a gap."""
+        began = self._run_began(now)
+        return 0.0 if began is None else now - began
+
+    def _run_began(self, now: float) -> float | None:
+        """When the run of non-finite readings still going on at ``now`` began; None if there is none.
+
+        A gap in the reading (no guard asked for ``APERTURE_HOLD`` s) is no evidence of a loss: it ends the run.
+        """
         if self._missing is None or now - self._missing[1] > APERTURE_HOLD:
-            return 0.0
-        return now - self._missing[0]
+            return None
+        return self._missing[0]
 
 
 class ApertureLoss:
